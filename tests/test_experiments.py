@@ -223,3 +223,20 @@ def test_resume_after_sigkill_runs_only_missing_trials_and_ends_with_the_same_ta
         r = dict(r)
         r.pop("wall_s")
         assert fresh == r
+
+
+def test_the_ray_backend_runs_the_same_trials_in_a_local_ray_instance(tmp_path):
+    ray = pytest.importorskip("ray")
+    spec = load_spec(tiny(tmp_path), quick=True)
+    out = tmp_path / "ray"
+    try:
+        info = run_experiment(spec, out, workers=1, backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+    assert info["ran"] == 2
+    local = tmp_path / "local"
+    run_experiment(spec, local, workers=1, progress=False)
+    with ResultsStore(out) as a, ResultsStore(local) as b:
+        ra = {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in a.rows()}
+        rb = {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in b.rows()}
+    assert ra == rb

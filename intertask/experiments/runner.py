@@ -1,11 +1,10 @@
-"""Run the missing trials of an experiment, locally or on a Ray cluster, one code path.
+"""Run the missing trials of an experiment, locally or on a Ray cluster.
 
-Trials go through joblib: the local default is a process pool
-(``backend="local"``, ``workers`` processes, default all cores); with
-``backend="ray"`` the same ``Parallel`` call runs on Ray's joblib backend
-(``ray.util.joblib``), connected to ``address`` (a running cluster) or to a
-local Ray instance.  Results come back as trials finish, and the main process
-commits each to the results store at once.
+Locally (``backend="local"``) trials run on a joblib process pool of
+``workers`` processes (default all cores); with ``backend="ray"`` the same
+trial function runs as Ray tasks on the cluster at ``address`` (or on a local
+Ray instance).  Either way results come back as trials finish, and the main
+process commits each to the results store at once.
 """
 
 from __future__ import annotations
@@ -23,6 +22,27 @@ def _trial_job(spec_raw, quick, condition, trial):
     from intertask.experiments.spec import ExperimentSpec as _Spec
 
     return run_trial(_Spec(spec_raw, quick), condition, trial)
+
+
+def _ray_results(spec, jobs, address):
+    """Trials as Ray tasks (one CPU each), yielded as they finish.
+
+    Ray's joblib backend cannot hand results back one by one (it supports no
+    ``return_as`` generator), which the results store needs to commit each
+    trial at once; so the Ray path submits the same trial function as Ray
+    tasks and collects them with ``ray.wait``.  The cluster's CPUs decide how
+    many run at a time.
+    """
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    remote = ray.remote(num_cpus=1)(_trial_job)
+    pending = [remote.remote(spec.raw, spec.quick, c, t) for c, t in jobs]
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        for ref in done:
+            yield ray.get(ref)
 
 
 class _Progress:
@@ -69,21 +89,15 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
         total = len(spec.conditions) * spec.trials
         bar = _Progress(total, total - len(jobs), spec.name + (" [QUICK]" if spec.quick else ""), progress)
         t0 = time.perf_counter()
-        if jobs:
+        if jobs and backend == "ray":
+            for row in _ray_results(spec, jobs, address):
+                store.add(row)
+                bar.step()
+        elif jobs:
             from joblib import Parallel, delayed, parallel_config
 
             n = workers or os.cpu_count() or 1
-            if backend == "ray":
-                import ray
-                from ray.util.joblib import register_ray
-
-                if not ray.is_initialized():
-                    ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-                register_ray()
-                ctx = parallel_config(backend="ray", n_jobs=-1 if workers is None else n)
-            else:
-                ctx = parallel_config(backend="loky" if n > 1 else "sequential", n_jobs=n)
-            with ctx:
+            with parallel_config(backend="loky" if n > 1 else "sequential", n_jobs=n):
                 results = Parallel(return_as="generator_unordered")(delayed(_trial_job)(spec.raw, spec.quick, c, t) for c, t in jobs)
                 for row in results:
                     store.add(row)
