@@ -229,6 +229,10 @@ def test_the_ray_backend_runs_the_same_trials_in_a_local_ray_instance(tmp_path):
     ray = pytest.importorskip("ray")
     spec = load_spec(tiny(tmp_path), quick=True)
     out = tmp_path / "ray"
+    try:  # a machine that cannot start Ray at all (no shared memory, ...) is not our defect
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    except Exception as e:  # noqa: BLE001
+        pytest.skip(f"cannot start a local Ray instance here: {e}")
     try:
         info = run_experiment(spec, out, workers=1, backend="ray", progress=False)
     finally:
