@@ -45,6 +45,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--plot", default=None, help="write the histograms to this PNG")
     ap.add_argument("--synch-modes", default="async,synch", help="see schedules: async (keepaway.sh default) and/or synch (the rcssserver 19 measurement's)")
+    ap.add_argument("--possession-radius", type=float, default=None, help="the referee's possession distance in m (default: the kickable area, 1.085 m)")
     args = ap.parse_args()
     rows = []
     results = {}
@@ -58,7 +59,7 @@ def main():
     for server, obs_mode, sm in combos:
         obs = obs_mode if obs_mode == "full" else f"{obs_mode}/{sm}"
         for pol in POLICIES:
-            r = evaluate(3, 2, pol, args.episodes, field=20.0, server=server, seed=args.seed, workers=args.workers, observation=obs_mode, synch_mode=sm == "synch")
+            r = evaluate(3, 2, pol, args.episodes, field=20.0, server=server, seed=args.seed, workers=args.workers, observation=obs_mode, synch_mode=sm == "synch", possession_radius=args.possession_radius)
             results[(server, obs, pol)] = r
             edges, counts = r.histogram(2.0)
             row = r.to_dict()

@@ -20,11 +20,11 @@ import numpy as np
 from intertask.experiments.trial import time_to_threshold
 
 
-def one_trial(n, m, field, fa, hours, seed, server, observation, turnover):
+def one_trial(n, m, field, fa, hours, seed, server, observation, turnover, possession_radius=None):
     from intertask.envs.keepaway.env import Keepaway
     from intertask.experiments.training import CYCLES_PER_HOUR, Trainer, make_learner
 
-    task = Keepaway(n, m, field=field, server=server, turnover=turnover, policy="external", seed=seed, observation=observation)
+    task = Keepaway(n, m, field=field, server=server, turnover=turnover, policy="external", seed=seed, observation=observation, possession_radius=possession_radius)
     tr = Trainer(task, make_learner(fa, task, seed=seed), seed)
     tr.run(cycles=int(hours * CYCLES_PER_HOUR))
     log = tr.log
@@ -41,6 +41,7 @@ def main():
     ap.add_argument("--server", type=int, default=9)
     ap.add_argument("--observation", default="noisy")
     ap.add_argument("--turnover", type=int, default=4)
+    ap.add_argument("--possession-radius", type=float, default=None, help="the referee's possession distance in m (default: the kickable area, 1.085 m)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--base-seed", type=int, default=100)
     ap.add_argument("--plot", default=None)
@@ -57,7 +58,7 @@ def main():
         nm, field, fa = cfg.split(":")
         n, m = (int(x) for x in nm.split("v"))
         field = float(field)
-        jobs = [delayed(one_trial)(n, m, field, fa, args.hours, args.base_seed + t, args.server, args.observation, args.turnover) for t in range(args.trials)]
+        jobs = [delayed(one_trial)(n, m, field, fa, args.hours, args.base_seed + t, args.server, args.observation, args.turnover, args.possession_radius) for t in range(args.trials)]
         results = Parallel(n_jobs=args.workers)(jobs)
         logs = [EpisodeLog(s, d, e) for s, d, e, _ in results]
         walls = [w for *_, w in results]
@@ -75,6 +76,7 @@ def main():
             "server": args.server,
             "observation": args.observation,
             "turnover": args.turnover,
+            "possession_radius_m": args.possession_radius,
             "trials": args.trials,
             "hours": args.hours,
             "first_1000_mean_s": [round(float(np.mean(first)), 3), round(float(np.std(first)), 3)],
@@ -85,7 +87,7 @@ def main():
         out.append(row)
         ma = " ".join(f"{h:g}h {row['moving_average_at_hours'][f'{h:g}']['mean']:.2f}±{row['moving_average_at_hours'][f'{h:g}']['std']:.2f}" for h in checkpoints)
         rt = " ".join(f"{t}s: {v['reached']}/{args.trials}" + (f" @ {v['mean_of_reached']} h" if v["mean_of_reached"] is not None else "") for t, v in row["hours_to_threshold"].items())
-        print(f"{cfg} ({args.trials} trials, server {args.server}, {args.observation}, turnover {args.turnover}): first 1000 eps {row['first_1000_mean_s'][0]:.2f} s; MA {ma}; reached {rt}; {row['wall_s_per_trial']} s wall/trial", flush=True)
+        print(f"{cfg} ({args.trials} trials, server {args.server}, {args.observation}, turnover {args.turnover}{'' if args.possession_radius is None else f', possession radius {args.possession_radius:g} m'}): first 1000 eps {row['first_1000_mean_s'][0]:.2f} s; MA {ma}; reached {rt}; {row['wall_s_per_trial']} s wall/trial", flush=True)
         grid = np.arange(0.25, args.hours + 1e-9, 0.25)
         mat = np.array([[log.moving_average_s(1000)[max(np.searchsorted(log.hours, h) - 1, 0)] for h in grid] for log in logs])
         curves[cfg] = (grid, mat)

@@ -110,6 +110,19 @@ def test_referee_keeper_possession_resets_take_time_and_no_one_keeps_it():
     assert S.take_time[0] == 0
 
 
+def test_referee_possession_radius_option():
+    # a taker 0.9 m from the ball touches it under the kickable area (1.085 m), not under a 0.7 m radius
+    for radius, expected in ((None, 1), (0.7, 0)):
+        task = Keepaway(3, 2, possession_radius=radius)
+        _place(task, (0.0, 0.0), [(5, 5), (-5, -5), (5, -5)], [(0.9, 0.0), (-8, 9)])
+        core.referee(task.params, task.config, task.state, 0)
+        assert task.state.take_time[0] == expected
+    # naming the kickable area explicitly plays the same episodes as the default
+    a = Keepaway(3, 2, policy="hold", seed=4).run_episodes(40)[0]
+    b = Keepaway(3, 2, policy="hold", seed=4, possession_radius=1.085).run_episodes(40)[0]
+    assert np.array_equal(a, b)
+
+
 def test_state_variables_of_a_known_position():
     task = Keepaway(3, 2, policy="external", observation="full")
     _place(task, (0.5, 0.0), [(0.0, 0.0), (6.0, 0.0), (0.0, -4.0)], [(3.0, 3.0), (-2.0, 0.0)])
@@ -228,6 +241,7 @@ def test_evaluate_is_independent_of_the_number_of_workers():
         (dict(keepers=3, takers=2, server=12), "unknown server parameter set"),
         (dict(keepers=3, takers=2, observation="xray"), "unknown observation mode 'xray'"),
         (dict(keepers=3, takers=2, max_episode_s=-1.0), "max_episode_s must be a positive number"),
+        (dict(keepers=3, takers=2, possession_radius=0.0), "possession_radius must be a positive distance"),
     ],
 )
 def test_bad_task_input(kwargs, match):

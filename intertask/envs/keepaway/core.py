@@ -80,6 +80,7 @@ class KeepawayConfig(NamedTuple):
     noisy: bool  # players decide on emulated UvA world models (see perception.py), not the true state
     max_episode_cycles: int  # a guard, not a server rule: end an episode this long (0 = never)
     synch_mode: bool  # noisy mode's see schedule of a synchronous-mode run (per-player phases)
+    possession_radius: float  # KeepawayRef's possession distance; 0 = the kickable area (1.085 m, rcssserver >= 10.0.4)
 
 
 class KeepawayState(NamedTuple):
@@ -320,7 +321,7 @@ def referee(p, cfg, S, b):
     if cfg.max_episode_cycles > 0 and S.cycle[b] - S.episode_start[b] >= cfg.max_episode_cycles:
         _end_episode(p, cfg, S, b, ENDED_LIMIT)
         return True
-    kmax = kick_dist(p)
+    kmax = cfg.possession_radius if cfg.possession_radius > 0.0 else kick_dist(p)
     keeper_poss = False
     for i in range(cfg.n_keepers + cfg.n_takers):
         if hypot(S.pos[b, i, 0] - bx, S.pos[b, i, 1] - by) < kmax:

@@ -111,7 +111,7 @@ ENDINGS = ("out", "taken", "limit")  # indexed by core.ENDED_OUT, ENDED_TAKEN, E
 MAX_EPISODE_S = 600.0
 
 
-def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False) -> tuple[ServerParams, core.KeepawayConfig]:
+def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False, possession_radius: float | None = None) -> tuple[ServerParams, core.KeepawayConfig]:
     """Validated (params, config) for N vs M Keepaway.
 
     ``max_episode_s`` is a guard, not a rule of the server: an episode that
@@ -126,6 +126,13 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
     its own visual phase, and some sees arrive a cycle late.  keepaway.sh runs
     asynchronously by default (``False``); the rcssserver 19 reference numbers
     in the research notes were measured in synchronous mode.
+
+    ``possession_radius`` is the distance (m) within which the keepaway
+    referee counts a player as touching the ball; ``None`` = the kickable
+    area, 1.085 m, as rcssserver has done since 10.0.4.  Its NEWS for 10.0.4
+    says the area used before "was too small" without giving the old value,
+    so the papers' 9.4.5 referee differed here by an unknown amount; this
+    knob exists to study that (see the README), not as a calibrated setting.
     """
     if not isinstance(keepers, (int, np.integer)) or keepers < 2:
         raise ValueError(f"Keepaway needs at least 2 keepers (one to hold, one to pass to), got keepers={keepers!r}")
@@ -137,6 +144,8 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
         raise ValueError(f"turnover must be 4 (rcssserver >= 10.0.4) or 5 (older servers), got {turnover!r}")
     if observation not in OBSERVATIONS:
         raise ValueError(f"unknown observation mode {observation!r}; choose one of: {', '.join(OBSERVATIONS)}")
+    if possession_radius is not None and not (isinstance(possession_radius, (int, float, np.floating)) and np.isfinite(possession_radius) and possession_radius > 0):
+        raise ValueError(f"possession_radius must be a positive distance in metres or None (the kickable area), got {possession_radius!r}")
     if max_episode_s is not None and not (np.isfinite(max_episode_s) and max_episode_s > 0):
         raise ValueError(f"max_episode_s must be a positive number of seconds or None, got {max_episode_s!r}")
     length, width = _field(field)
@@ -154,6 +163,7 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
         noisy=observation == "noisy",
         max_episode_cycles=0 if max_episode_s is None else int(round(max_episode_s * p.cycles_per_second)),
         synch_mode=bool(synch_mode),
+        possession_radius=0.0 if possession_radius is None else float(possession_radius),
     )
     return p, cfg
 
@@ -185,8 +195,8 @@ class EpisodeEnd:
 class Keepaway:
     """N vs M Keepaway in ``n_worlds`` independent worlds (see the module docstring)."""
 
-    def __init__(self, keepers: int = 3, takers: int = 2, field=20.0, server=9, turnover: int = 4, policy="hand", n_worlds: int = 1, seed: int = 0, first_world: int = 0, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False):
-        self.params, self.config = make_task_config(keepers, takers, field, server, turnover, observation, max_episode_s, synch_mode)
+    def __init__(self, keepers: int = 3, takers: int = 2, field=20.0, server=9, turnover: int = 4, policy="hand", n_worlds: int = 1, seed: int = 0, first_world: int = 0, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False, possession_radius: float | None = None):
+        self.params, self.config = make_task_config(keepers, takers, field, server, turnover, observation, max_episode_s, synch_mode, possession_radius)
         self.observation = observation
         if not isinstance(n_worlds, (int, np.integer)) or n_worlds < 1:
             raise ValueError(f"n_worlds must be a positive integer, got {n_worlds!r}")

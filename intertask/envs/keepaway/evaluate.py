@@ -132,7 +132,7 @@ def _episodes_per_world(episodes: int, worlds: int) -> list[int]:
     return [base + (1 if w < extra else 0) for w in range(worlds)]
 
 
-def _play_worlds(keepers, takers, field, server, turnover, policy, seed, observation, synch_mode, first_world, counts):
+def _play_worlds(keepers, takers, field, server, turnover, policy, seed, observation, synch_mode, possession_radius, first_world, counts):
     """Play worlds first_world.. with the given episode counts; one process's share."""
     durations = []
     ended = []
@@ -140,7 +140,7 @@ def _play_worlds(keepers, takers, field, server, turnover, policy, seed, observa
     for i, n in enumerate(counts):
         if n == 0:
             continue
-        task = Keepaway(keepers, takers, field, server, turnover, policy, n_worlds=1, seed=seed, first_world=first_world + i, observation=observation, synch_mode=synch_mode)
+        task = Keepaway(keepers, takers, field, server, turnover, policy, n_worlds=1, seed=seed, first_world=first_world + i, observation=observation, synch_mode=synch_mode, possession_radius=possession_radius)
         d, t = task.run_episodes(n)
         durations.append(d[0])
         ended.append(t[0])
@@ -148,7 +148,7 @@ def _play_worlds(keepers, takers, field, server, turnover, policy, seed, observa
     return durations, ended, cycles
 
 
-def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, server=9, seed=0, turnover=4, workers=1, worlds=None, progress=False, quick=False, observation="noisy", synch_mode=False) -> EvalResult:
+def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, server=9, seed=0, turnover=4, workers=1, worlds=None, progress=False, quick=False, observation="noisy", synch_mode=False, possession_radius=None) -> EvalResult:
     """Play ``episodes`` episodes of ``policy`` keepers and collect hold times."""
     if policy not in ("hold", "random", "hand"):
         raise ValueError(f"unknown keeper policy {policy!r}; choose one of: hold, random, hand")
@@ -156,7 +156,7 @@ def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, serv
         raise ValueError(f"the number of episodes must be a positive integer, got {episodes!r}")
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    p, cfg = make_task_config(keepers, takers, field, server, turnover, observation, synch_mode=synch_mode)  # validate before any work
+    p, cfg = make_task_config(keepers, takers, field, server, turnover, observation, synch_mode=synch_mode, possession_radius=possession_radius)  # validate before any work
     if workers is None or workers == 0:
         workers = os.cpu_count() or 1
     if not isinstance(workers, (int, np.integer)) or workers < 1:
@@ -167,7 +167,7 @@ def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, serv
     # chunks of worlds, so that a progress bar can move
     chunk = max(1, len(counts) // max(1, 4 * workers))
     jobs = [(w0, counts[w0 : w0 + chunk]) for w0 in range(0, len(counts), chunk)]
-    args = (keepers, takers, (cfg.length, cfg.width), p.version if server in (9, 19) else server, turnover, policy, int(seed), observation, bool(synch_mode))
+    args = (keepers, takers, (cfg.length, cfg.width), p.version if server in (9, 19) else server, turnover, policy, int(seed), observation, bool(synch_mode), possession_radius)
     t0 = time.perf_counter()
     bar = _progress_bar(episodes, progress, f"{keepers}v{takers} {policy}")
     results = []
@@ -187,7 +187,7 @@ def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, serv
     durations = np.concatenate([d for r in results for d in r[0]])
     ended = np.concatenate([t for r in results for t in r[1]])
     cycles = sum(r[2] for r in results)
-    extra = {"max_episode_s": cfg.max_episode_cycles / p.cycles_per_second if cfg.max_episode_cycles else None, "synch_mode": bool(synch_mode)}
+    extra = {"max_episode_s": cfg.max_episode_cycles / p.cycles_per_second if cfg.max_episode_cycles else None, "synch_mode": bool(synch_mode), "possession_radius_m": cfg.possession_radius if cfg.possession_radius > 0 else None}
     return EvalResult(keepers, takers, policy, cfg.length, cfg.width, p.version, int(seed), durations, ended, wall, cycles, int(workers), quick, observation, extra)
 
 
