@@ -31,6 +31,12 @@ def one_trial(n, m, field, fa, hours, seed, server, observation, turnover, posse
     return log.start, log.duration, log.ended, tr.wall_s
 
 
+def moving_average_at(log, hours, window=1000):
+    """The ``window``-episode moving average as it stood at each of ``hours`` (the first episode's before it ends)."""
+    idx = np.searchsorted(log.hours, np.asarray(hours, dtype=float)) - 1
+    return log.moving_average_s(window)[np.maximum(idx, 0)]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--config", action="append", required=True, help="NvM:FIELD:FA, e.g. 3v2:20:cmac (repeatable)")
@@ -62,13 +68,10 @@ def main():
         results = Parallel(n_jobs=args.workers)(jobs)
         logs = [EpisodeLog(s, d, e) for s, d, e, _ in results]
         walls = [w for *_, w in results]
-        at = {}
-        for h in checkpoints:
-            vals = []
-            for log in logs:
-                i = np.searchsorted(log.hours, h) - 1
-                vals.append(float(log.moving_average_s(1000)[max(i, 0)]))
-            at[h] = vals
+        grid = np.arange(0.25, args.hours + 1e-9, 0.25)
+        mat = np.array([moving_average_at(log, grid) for log in logs])  # trials x grid, for the plot
+        at_checkpoints = np.array([moving_average_at(log, checkpoints) for log in logs])
+        at = {h: [float(v) for v in at_checkpoints[:, j]] for j, h in enumerate(checkpoints)}
         first = [float(log.hold_s[:1000].mean()) for log in logs]
         reach = {t: [time_to_threshold(log, t, 1000) for log in logs] for t in thresholds}
         row = {
@@ -88,8 +91,6 @@ def main():
         ma = " ".join(f"{h:g}h {row['moving_average_at_hours'][f'{h:g}']['mean']:.2f}±{row['moving_average_at_hours'][f'{h:g}']['std']:.2f}" for h in checkpoints)
         rt = " ".join(f"{t}s: {v['reached']}/{args.trials}" + (f" @ {v['mean_of_reached']} h" if v["mean_of_reached"] is not None else "") for t, v in row["hours_to_threshold"].items())
         print(f"{cfg} ({args.trials} trials, server {args.server}, {args.observation}, turnover {args.turnover}{'' if args.possession_radius is None else f', possession radius {args.possession_radius:g} m'}): first 1000 eps {row['first_1000_mean_s'][0]:.2f} s; MA {ma}; reached {rt}; {row['wall_s_per_trial']} s wall/trial", flush=True)
-        grid = np.arange(0.25, args.hours + 1e-9, 0.25)
-        mat = np.array([[log.moving_average_s(1000)[max(np.searchsorted(log.hours, h) - 1, 0)] for h in grid] for log in logs])
         curves[cfg] = (grid, mat)
     print(json.dumps({"benchmark": "learning_curves", "results": out}))
     if args.plot:
