@@ -240,7 +240,9 @@ def test_the_ray_backend_runs_the_same_trials_in_a_local_ray_instance(tmp_path):
     assert info["ran"] == 2
     local = tmp_path / "local"
     run_experiment(spec, local, workers=1, progress=False)
-    with ResultsStore(out) as a, ResultsStore(local) as b:
-        ra = {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in a.rows()}
-        rb = {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in b.rows()}
-    assert ra == rb
+    assert _rows_without_wall_time(out) == _rows_without_wall_time(local)
+
+
+def _rows_without_wall_time(out_dir):
+    with ResultsStore(out_dir) as store:
+        return {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in store.rows()}
