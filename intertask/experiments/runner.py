@@ -3,7 +3,8 @@
 Locally (``backend="local"``) trials run on a joblib process pool of
 ``workers`` processes (default all cores); with ``backend="ray"`` the same
 trial function runs as Ray tasks on the cluster at ``address`` (or on a local
-Ray instance).  Either way results come back as trials finish, and the main
+Ray instance), at most ``workers`` at a time when it is given.  Either way
+results come back as trials finish, and the main
 process commits each to the results store at once.
 """
 
@@ -24,22 +25,26 @@ def _trial_job(spec_raw, quick, condition, trial):
     return run_trial(_Spec(spec_raw, quick), condition, trial)
 
 
-def _ray_results(spec, jobs, address):
+def _ray_results(spec, jobs, address, workers):
     """Trials as Ray tasks (one CPU each), yielded as they finish.
 
     Ray's joblib backend cannot hand results back one by one (it supports no
     ``return_as`` generator), which the results store needs to commit each
     trial at once; so the Ray path submits the same trial function as Ray
-    tasks and collects them with ``ray.wait``.  The cluster's CPUs decide how
-    many run at a time.
+    tasks and collects them with ``ray.wait``.  At most ``workers`` trials are
+    in flight (``None``: all of them, and the cluster's CPUs decide).
     """
     import ray
 
     if not ray.is_initialized():
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
     remote = ray.remote(num_cpus=1)(_trial_job)
-    pending = [remote.remote(spec.raw, spec.quick, c, t) for c, t in jobs]
-    while pending:
+    waiting = list(jobs)
+    pending = []
+    while waiting or pending:
+        while waiting and (workers is None or len(pending) < workers):
+            c, t = waiting.pop(0)
+            pending.append(remote.remote(spec.raw, spec.quick, c, t))
         done, pending = ray.wait(pending, num_returns=1)
         for ref in done:
             yield ray.get(ref)
@@ -90,7 +95,7 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
         bar = _Progress(total, total - len(jobs), spec.name + (" [QUICK]" if spec.quick else ""), progress)
         t0 = time.perf_counter()
         if jobs and backend == "ray":
-            for row in _ray_results(spec, jobs, address):
+            for row in _ray_results(spec, jobs, address, workers):
                 store.add(row)
                 bar.step()
         elif jobs:
