@@ -6,6 +6,14 @@ random and hand-coded keepers and prints the mean hold time, its standard
 deviation and SEM, the median, the share of episodes ended by the ball going
 out, and the episode-length histogram in 2 s bins.
 
+The comparison with the real server uses the episodes that ended by the
+server's rules (ball out or taken).  The reference figures come from
+keepaway logs, which list finished episodes only, of runs of a fixed length
+(inferred: the three episode counts each make about 300-360 s at the
+measured cycle rates), so an episode that never ends (a frozen position;
+ours stop at the 600 s guard) cannot appear in them.  Guard-stopped episodes are counted and shown beside
+the all-episode mean, never dropped silently.
+
 Reference numbers:
 
 * rcssserver 19.0.0 + keepaway 0.6 players (Tom Palmer's fork), measured on a
@@ -66,11 +74,17 @@ def main():
             row["histogram_2s"] = {"edges_s": edges.tolist(), "counts": counts.tolist()}
             row["schedule"] = obs
             line = f"server {server:>2} {obs:<11} {pol:<6} {r.mean_hold_s:6.2f} s (std {r.std_hold_s:5.2f}, SEM {r.sem_hold_s:.3f}, median {np.median(r.hold_s):4.1f}) out {100 * r.ended_out:5.1f}%"
+            n_limit = int(r.episodes - r.finished.sum())
+            if n_limit:
+                line += f" [{n_limit} at the guard; finished: {r.mean_finished_hold_s:.2f} s, out {100 * r.ended_out_of_finished:.1f}%]"
             if server == 19:
+                # The reference is a .kwy log of a fixed-length run: it lists only episodes that
+                # ended by the rules, so compare with ours that did (the guard's are counted above).
                 ref = REFERENCE_19[pol]
-                dm = 100 * (r.mean_hold_s / ref["mean"] - 1)
-                do = 100 * (r.ended_out - ref["out"])
+                dm = 100 * (r.mean_finished_hold_s / ref["mean"] - 1)
+                do = 100 * (r.ended_out_of_finished - ref["out"])
                 row["reference"] = ref
+                row["compared_on"] = "finished episodes (ended out or taken)"
                 row["mean_diff_pct"] = round(dm, 1)
                 row["out_diff_points"] = round(do, 1)
                 ok = abs(dm) <= 10 and abs(do) <= 10
@@ -98,7 +112,9 @@ def _plot(results, path):
             edges, counts = r.histogram(2.0)
             ax.bar(edges[:-1], counts / counts.sum(), width=2.0, align="edge", alpha=0.7, label="intertask")
             ax.set_xlim(0, 40)
-            ax.set_title(f"{pol}: server {server}, {obs} (mean {r.mean_hold_s:.2f} s)")
+            n_limit = int(r.episodes - r.finished.sum())
+            guard = f", {n_limit} at guard; finished {r.mean_finished_hold_s:.2f} s" if n_limit else ""
+            ax.set_title(f"{pol}: server {server}, {obs} (mean {r.mean_hold_s:.2f} s{guard})", fontsize=9)
             if server == 19:
                 ax.axvline(REFERENCE_19[pol]["mean"], color="k", ls="--", label="rcssserver 19 mean")
             ax.set_xlabel("episode length (s)")

@@ -73,6 +73,27 @@ class EvalResult:
         return float(np.mean(self.ended == ENDED_LIMIT))
 
     @property
+    def finished(self) -> np.ndarray:
+        """Mask of the episodes that ended by the server's rules (out or taken), not at the guard.
+
+        A ``.kwy`` log of a fixed-length run on the real server lists only
+        such episodes: one that never ends never appears.  Compare with it
+        through :attr:`mean_finished_hold_s` and :attr:`ended_out_of_finished`.
+        """
+        return self.ended != ENDED_LIMIT
+
+    @property
+    def mean_finished_hold_s(self) -> float:
+        f = self.finished
+        return float(self.hold_s[f].mean()) if f.any() else math.nan
+
+    @property
+    def ended_out_of_finished(self) -> float:
+        """Share of the finished episodes that ended with the ball out."""
+        f = self.finished
+        return float(np.mean(self.ended[f] == ENDED_OUT)) if f.any() else math.nan
+
+    @property
     def sim_hours(self) -> float:
         return self.sim_cycles / 10.0 / 3600.0
 
@@ -102,6 +123,8 @@ class EvalResult:
             "n_out": int(np.sum(self.ended == ENDED_OUT)),
             "n_taken": int(np.sum(self.ended == ENDED_TAKEN)),
             "n_limit": int(np.sum(self.ended == ENDED_LIMIT)),
+            "mean_hold_finished_s": round(self.mean_finished_hold_s, 4),
+            "ended_out_of_finished": round(self.ended_out_of_finished, 4),
             "sim_hours": round(self.sim_hours, 4),
             "sim_cycles": int(self.sim_cycles),
             "wall_s": round(self.wall_s, 3),
@@ -114,17 +137,24 @@ class EvalResult:
     def summary(self) -> str:
         d = self.to_dict()
         quick = " [QUICK: reduced run]" if self.quick else ""
-        return (
+        lines = [
             f"keepaway {self.keepers}v{self.takers} {self.field_length:g}x{self.field_width:g} m, server {self.server}, "
-            f"{self.observation} observation, policy {self.policy}{quick}\n"
-            f"  episodes      {d['episodes']}\n"
-            f"  hold time     {d['mean_hold_s']:.2f} s mean (std {d['std_hold_s']:.2f}, SEM {d['sem_hold_s']:.3f}, median {d['median_hold_s']:.1f})\n"
+            f"{self.observation} observation, policy {self.policy}{quick}",
+            f"  episodes      {d['episodes']}",
+            f"  hold time     {d['mean_hold_s']:.2f} s mean (std {d['std_hold_s']:.2f}, SEM {d['sem_hold_s']:.3f}, median {d['median_hold_s']:.1f})",
             f"  ended         {100 * d['ended_out']:.1f}% ball out, {100 * d['ended_taken']:.1f}% taken"
-            + (f", {d['n_limit']} at the {self.extra.get('max_episode_s', '')} s episode limit" if d["n_limit"] else "")
-            + "\n"
-            f"  simulated     {d['sim_hours']:.3f} h ({d['sim_cycles']} cycles)\n"
-            f"  wall time     {d['wall_s']:.2f} s ({d['cycles_per_wall_s']} cycles/s, {self.workers} worker(s))"
-        )
+            + (f", {d['n_limit']} at the {self.extra.get('max_episode_s', '')} s episode limit" if d["n_limit"] else ""),
+        ]
+        if d["n_limit"]:
+            lines.append(
+                f"  finished      {d['episodes'] - d['n_limit']} episodes ended by the rules: {d['mean_hold_finished_s']:.2f} s mean, "
+                f"{100 * d['ended_out_of_finished']:.1f}% ball out"
+            )
+        lines += [
+            f"  simulated     {d['sim_hours']:.3f} h ({d['sim_cycles']} cycles)",
+            f"  wall time     {d['wall_s']:.2f} s ({d['cycles_per_wall_s']} cycles/s, {self.workers} worker(s))",
+        ]
+        return "\n".join(lines)
 
 
 def _episodes_per_world(episodes: int, worlds: int) -> list[int]:
