@@ -185,7 +185,9 @@ def _rows(db):
 
 
 def test_resume_after_sigkill_runs_only_missing_trials_and_ends_with_the_same_table(tmp_path):
-    spec_path = tiny(tmp_path)
+    # Enough trials, each long enough, that the kill lands mid-run however fast the world is.
+    spec_path = tiny(tmp_path, TINY.replace("trials = 2", "trials = 6").replace("max_target_hours = 0.04", "max_target_hours = 0.2"))
+    n_trials = 12  # 2 conditions x 6 trials
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "intertask.cli", "run", str(spec_path), "--out", str(out), "--workers", "1", "--json"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
@@ -200,18 +202,18 @@ def test_resume_after_sigkill_runs_only_missing_trials_and_ends_with_the_same_ta
                 n = 0
             if n >= 1:
                 break
-        time.sleep(0.2)
+        time.sleep(0.02)
     assert proc.poll() is None, "the run finished before it could be killed"
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     before = _rows(db)
-    assert 1 <= len(before) < 4
+    assert 1 <= len(before) < n_trials
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     summary = json.loads(res.stdout)
-    assert summary["ran_trials"] == 4 - len(before)
+    assert summary["ran_trials"] == n_trials - len(before)
     after = _rows(db)
-    assert len(after) == 4
+    assert len(after) == n_trials
     for k, r in before.items():  # committed trials were kept, not rerun
         assert after[k] == r
     # an uninterrupted run gives the same rows
