@@ -28,6 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
+from intertask._jit import kernel
 from intertask.rng import uniform, uniform01
 from intertask.sim.geometry import DEG, RAD, normalize_angle
 from intertask.sim.params import NOISE_POLAR
@@ -38,7 +39,7 @@ def _clip(x, lo, hi):
     return lo if x < lo else (hi if x > hi else x)
 
 
-@njit(cache=True)
+@kernel
 def kick(p, w, b, i, power, direction):
     """Player ``i`` kicks with ``power`` towards ``direction`` (degrees, relative to its body).
 
@@ -82,7 +83,7 @@ def kick(p, w, b, i, power, direction):
     return True
 
 
-@njit(cache=True)
+@kernel
 def dash(p, w, b, i, power, direction):
     """Player ``i`` dashes with ``power`` (and, on v14+ servers, ``direction`` degrees off its body).
 
@@ -123,7 +124,7 @@ def dash(p, w, b, i, power, direction):
     w.acc[b, i, 1] += eff * math.sin(a)
 
 
-@njit(cache=True)
+@kernel
 def _dash_dir_rate(p, direction):
     """Power factor of a dash ``direction`` degrees off the body (rcssserver 14+)."""
     ad = abs(direction)
@@ -132,7 +133,7 @@ def _dash_dir_rate(p, direction):
     return p.side_dash_rate + (1.0 - p.side_dash_rate) * (1.0 - ad / 90.0)
 
 
-@njit(cache=True)
+@kernel
 def turn(p, w, b, i, moment):
     """Player ``i`` turns by ``moment`` degrees, reduced by its speed and perturbed by player_rand.
 
@@ -146,7 +147,7 @@ def turn(p, w, b, i, moment):
     w.body[b, i] = normalize_angle(w.body[b, i] + noise * moment / (1.0 + p.inertia_moment * speed))
 
 
-@njit(cache=True)
+@kernel
 def _move(p, w, b, vel, pos, acc, accel_max, speed_max, rand, decay):
     """``MPObject::_inc``: one object's update.  ``vel``/``pos``/``acc`` are length-2 views."""
     ax = acc[0]
@@ -185,7 +186,7 @@ def _move(p, w, b, vel, pos, acc, accel_max, speed_max, rand, decay):
     acc[1] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def move_objects(p, w, b):
     """Move the ball and every player by one cycle (step 2 of the cycle)."""
     _move(p, w, b, w.ball_vel[b], w.ball_pos[b], w.ball_acc[b], p.ball_accel_max, p.ball_speed_max, p.ball_rand, p.ball_decay)
@@ -193,7 +194,7 @@ def move_objects(p, w, b):
         _move(p, w, b, w.vel[b, i], w.pos[b, i], w.acc[b, i], p.player_accel_max, p.player_speed_max, p.player_rand, p.player_decay)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=True)  # allocates its scratch arrays; explicit, or a kernel caller's setting would be inherited
 def collisions(p, w, b):
     """``Stadium::collisions``: push overlapping objects apart, then damp who collided.
 
@@ -253,7 +254,7 @@ def collisions(p, w, b):
             w.vel[b, i, 1] *= f
 
 
-@njit(cache=True)
+@kernel
 def _any_overlap(w, b, n, r_bp, r_pp):
     bx = w.ball_pos[b, 0]
     by = w.ball_pos[b, 1]
@@ -274,7 +275,7 @@ def _dist2(ax, ay, bx, by):
 _COLL_EPS = 1e-10
 
 
-@njit(cache=True)
+@kernel
 def _coll_pos(w, b, ax, ay, cx, cy, min_d, ka, kc, tx, ty, cnt):
     """``Stadium::calcCollPos``: touching positions for objects ``ka`` at a and ``kc`` at c."""
     mx = 0.5 * (ax + cx)
@@ -312,7 +313,7 @@ def _coll_pos(w, b, ax, ay, cx, cy, min_d, ka, kc, tx, ty, cnt):
     cnt[kc] += 1
 
 
-@njit(cache=True)
+@kernel
 def update_stamina(p, w, b, i):
     """End-of-cycle stamina, recovery and effort update of player ``i``."""
     st = w.stamina[b, i]

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from intertask._jit import kernel
 from intertask.envs.keepaway.perception import cycle_letter, fresh_see, late_see, predict_belief, see_update, senses_of
 from intertask.envs.keepaway.players import (
     NOT_COMPUTED,
@@ -219,7 +220,7 @@ def _belief_arrays(n_rows: int, P: int) -> dict:
     )
 
 
-@njit(cache=True)
+@njit(cache=True)  # slice copies need NRT; runs once per task
 def reset_all(p, cfg, S):
     P = cfg.n_keepers + cfg.n_takers
     for b in range(S.ball_pos.shape[0]):
@@ -243,7 +244,7 @@ def reset_all(p, cfg, S):
                 S.bel_ls_body[r] = S.body[b]
 
 
-@njit(cache=True)
+@kernel
 def reset_field(p, cfg, S, b):
     """KeepawayRef::resetField: keepers rotate through three corners (extra keepers near the
     centre), all takers in the fourth corner, the ball 4 m in from the first corner, at rest.
@@ -293,7 +294,7 @@ def reset_field(p, cfg, S, b):
     S.episode_start[b] = S.cycle[b]
 
 
-@njit(cache=True)
+@kernel
 def referee(p, cfg, S, b):
     """BallStuckRef (if enabled) then KeepawayRef; True when the episode ended."""
     bx = S.ball_pos[b, 0]
@@ -336,7 +337,7 @@ def referee(p, cfg, S, b):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _end_episode(p, cfg, S, b, taken):
     now = S.cycle[b]
     S.last_duration[b] = now - S.episode_start[b]
@@ -376,7 +377,7 @@ def world_of(S):
     return World(S.ball_pos, S.ball_vel, S.ball_acc, S.pos, S.vel, S.acc, S.body, S.stamina, S.effort, S.recovery, S.capacity, S.rng, S.cycle)
 
 
-@njit(cache=True)
+@kernel
 def _begin_cycle(p, cfg, S, b):
     P = cfg.n_keepers + cfg.n_takers
     if cfg.noisy:
@@ -412,7 +413,7 @@ def _see_after_sense(cfg, E, b):
     return not cfg.synch_mode and cycle_letter(E, b) == 1
 
 
-@njit(cache=True)
+@kernel
 def _searching(cfg, S, b, i):
     """Noisy mode: player i's confidences were reset and this first cycle brought it no see."""
     return cfg.noisy and S.episode_start[b] == S.cycle[b] and not fresh_see(S, b, i)
@@ -425,7 +426,7 @@ def _set_cmd(S, b, i, kind, v1, v2):
     S.cmd_v2[b, i] = v2
 
 
-@njit(cache=True)
+@kernel
 def apply_keeper_action(p, cfg, S, b, k, action):
     """Record keeper ``k``'s ball action of this cycle and turn it into a command."""
     _record_action(S, b, k, action)
@@ -434,7 +435,7 @@ def apply_keeper_action(p, cfg, S, b, k, action):
     _set_cmd(S, b, k, kind, v1, v2)
 
 
-@njit(cache=True)
+@kernel
 def _search_ball(p, cfg, S, b, i):
     """searchBall: turn about 60 degrees per cycle, towards the side the ball was last on."""
     V, vb = view_of(cfg, S, b, i)
@@ -451,13 +452,13 @@ def _search_ball(p, cfg, S, b, i):
     _set_cmd(S, b, i, kind, v1, v2)
 
 
-@njit(cache=True)
+@kernel
 def _record_action(S, b, k, action):
     S.last_action[b, k] = action
     S.t_last_action[b, k] = S.cycle[b]
 
 
-@njit(cache=True)
+@kernel
 def _policy_action(cfg, S, b, k):
     pol = S.policy[k]
     if pol == POLICY_HOLD:
@@ -467,7 +468,7 @@ def _policy_action(cfg, S, b, k):
     return hand_coded_action(S.obs[b], cfg.n_keepers, cfg.n_takers)
 
 
-@njit(cache=True)
+@kernel
 def _decide_before_see(p, cfg, S, b, k):
     """The decision a keeper makes on its predicted picture, before a see that arrives later in
     the cycle (asynchronous runs, cycle B).  Its command is replaced by the next decision's, but
@@ -493,7 +494,7 @@ def _decide_before_see(p, cfg, S, b, k):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _keeper_think(p, cfg, S, b, k):
     """keeper() for keeper k; True when an external decision is needed first."""
     N = cfg.n_keepers
@@ -529,7 +530,7 @@ def _keeper_think(p, cfg, S, b, k):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _finish_cycle(p, cfg, S, b):
     """Takers think, commands run, the world moves, the referee judges. True at an episode end."""
     N = cfg.n_keepers
@@ -573,7 +574,7 @@ def _finish_cycle(p, cfg, S, b):
     return ended
 
 
-@njit(cache=True)
+@kernel
 def advance(p, cfg, S, b, action, max_cycles):
     """Run world ``b`` to its next event; ``action`` answers a pending decision (else ignored).
 
@@ -605,7 +606,7 @@ def advance(p, cfg, S, b, action, max_cycles):
     return EV_LIMIT
 
 
-@njit(cache=True)
+@kernel
 def run_episodes(p, cfg, S, n_episodes, durations, taken, max_cycles):
     """Play ``n_episodes`` more episodes in every world with the keepers' internal policies.
 
@@ -629,7 +630,7 @@ def run_episodes(p, cfg, S, n_episodes, durations, taken, max_cycles):
     return total
 
 
-@njit(cache=True)
+@kernel
 def run_cycles(p, cfg, S, n_cycles):
     """Advance every world by ``n_cycles`` cycles with the internal policies; returns episodes ended."""
     ended = 0

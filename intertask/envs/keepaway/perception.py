@@ -50,6 +50,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from intertask._jit import kernel
 from intertask.envs.keepaway.predict import CMD_KICK, CMD_TURN, hypot, kick_dist, kick_power_rate, uva_dir
 from intertask.rng import uniform01
 from intertask.sim.geometry import DEG, RAD, normalize_angle
@@ -104,13 +105,13 @@ def observed_distance(d, q):
 SEE_FRESH = ((True, False, False), (True, False, True), (False, True, True), (True, True, False))  # phase 1..4 x A, B, C
 
 
-@njit(cache=True)
+@kernel
 def cycle_letter(S, b):
     """0, 1, 2 for the cycles A, B, C of world b's 3-cycle see pattern."""
     return (S.cycle[b] - S.see_offset[b]) % 3
 
 
-@njit(cache=True)
+@kernel
 def fresh_see(S, b, i):
     """Does player i's decision this cycle follow a see of this cycle's state?"""
     m = cycle_letter(S, b)
@@ -124,13 +125,13 @@ def fresh_see(S, b, i):
     return m != 2
 
 
-@njit(cache=True)
+@kernel
 def late_see(S, b, i):
     """Does a see of this cycle's state reach player i only after its decision (phase 1, cycle B)?"""
     return S.see_phase[b, i] == 1 and cycle_letter(S, b) == 1
 
 
-@njit(cache=True)
+@kernel
 def _own_velocity(S, b, i, body_est):
     """sense_body speed: |v| quantized to 0.01, direction truncated to a degree relative to the body."""
     vx = S.vel[b, i, 0]
@@ -141,7 +142,7 @@ def _own_velocity(S, b, i, body_est):
     return speed * math.cos(a), speed * math.sin(a)
 
 
-@njit(cache=True)
+@kernel
 def _closest_in(Bel, r, lo, hi, x, y):
     best = -1
     dmin = 1000.0
@@ -153,7 +154,7 @@ def _closest_in(Bel, r, lo, hi, x, y):
     return best, dmin
 
 
-@njit(cache=True)
+@kernel
 def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
     """UvA's sense update for observer ``i``: roll every estimate on by one cycle."""
     N = cfg.n_keepers
@@ -240,7 +241,7 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
     _copy_self_to_last_seen(Bel, r, i)
 
 
-@njit(cache=True)
+@kernel
 def _copy_self_to_last_seen(Bel, r, i):
     Bel.ls_pos[r, i, 0] = Bel.pos[r, i, 0]
     Bel.ls_pos[r, i, 1] = Bel.pos[r, i, 1]
@@ -251,7 +252,7 @@ def _copy_self_to_last_seen(Bel, r, i):
     Bel.ls_pos_age[r, i] = 0
 
 
-@njit(cache=True)
+@kernel
 def _observe(p, S, b, i, jx, jy, jvx, jvy, body_i, my_vx, my_vy):
     """One object in a see: (x, y, has change info, vx, vy) as the client reconstructs them."""
     px = S.pos[b, i, 0]
@@ -288,7 +289,7 @@ def _observe(p, S, b, i, jx, jy, jvx, jvy, body_i, my_vx, my_vy):
     return x, y, True, vx, vy
 
 
-@njit(cache=True)
+@kernel
 def see_update(p, cfg, S, Bel, b, i):
     """UvA's see update for observer ``i``: overwrite estimates with what this cycle's see tells."""
     N = cfg.n_keepers

@@ -28,8 +28,7 @@ players that look at the same view.
 
 from __future__ import annotations
 
-from numba import njit
-
+from intertask._jit import kernel
 from intertask.envs.keepaway.predict import (
     EPSILON,
     ball_pred,
@@ -57,7 +56,7 @@ HOLD_DIST_TAKER = 0.3
 HORIZON = 30  # player_when_to_intercept
 
 
-@njit(cache=True)
+@kernel
 def cached_cycles(p, V, vb, o, t, cache, is_opponent):
     """Cycles for player ``o`` (as *another* player) to reach the ball's position at ``t``.
 
@@ -75,12 +74,12 @@ def cached_cycles(p, V, vb, o, t, cache, is_opponent):
     return k
 
 
-@njit(cache=True)
+@kernel
 def _self_cycles(p, V, vb, o, tx, ty):
     return cycles_to_point(p, V.pos[vb, o, 0], V.pos[vb, o, 1], V.vel[vb, o, 0], V.vel[vb, o, 1], V.body[vb, o], tx, ty, True, 0)
 
 
-@njit(cache=True)
+@kernel
 def fastest_keeper_seen_by_keeper(p, V, vb, me, n_keepers, n_players, cache):
     """getFastestInSetTo(TEAMMATES, BALL) in keeper ``me``'s world model (-1 if none)."""
     smax = p.player_speed_max
@@ -120,7 +119,7 @@ def fastest_keeper_seen_by_keeper(p, V, vb, me, n_keepers, n_players, cache):
     return fast_team
 
 
-@njit(cache=True)
+@kernel
 def fastest_opponent(p, V, vb, opp_lo, opp_hi, cache):
     """getFastestInSetTo(OPPONENTS, BALL): the first t at which an opponent (players
     opp_lo..opp_hi-1) is predicted to reach the ball's position at t (-1 if none)."""
@@ -144,7 +143,7 @@ def fastest_opponent(p, V, vb, opp_lo, opp_hi, cache):
     return fast
 
 
-@njit(cache=True)
+@kernel
 def cycles_to_ball(p, V, vb, o, cache):
     """predictNrCyclesToObject(o, BALL) for another player ``o`` (101 if unknown or far)."""
     if o < 0:
@@ -175,7 +174,7 @@ def cycles_to_ball(p, V, vb, o, cache):
     return res
 
 
-@njit(cache=True)
+@kernel
 def keeper_state_vars(V, vb, n_keepers, n_takers, out, kidx, tidx, dk, dt):
     """WorldModel::keeperStateVars: the 4N + 2M - 3 variables seen by the keeper with the ball.
 
@@ -234,7 +233,7 @@ def keeper_state_vars(V, vb, n_keepers, n_takers, out, kidx, tidx, dk, dt):
     return pb
 
 
-@njit(cache=True)
+@kernel
 def hand_coded_action(state, n_keepers, n_takers):
     """HandCodedAgent::handCoded: hold unless the nearest taker is within 5 m, then the best
     of hold (score 90) and pass(Ki) scored 4 * min_dist(Ki,T) + min_ang(Ki,K1,T)."""
@@ -254,7 +253,7 @@ def hand_coded_action(state, n_keepers, n_takers):
     return best
 
 
-@njit(cache=True)
+@kernel
 def keeper_with_ball_command(p, V, vb, me, action, n_keepers, n_players, kidx, dk):
     """interpretKeeperAction: holdBall(0.7), or kickTo the ``action``-th closest teammate at 1.2 m/s end speed."""
     if action == 0:
@@ -266,7 +265,7 @@ def keeper_with_ball_command(p, V, vb, me, action, n_keepers, n_players, kidx, d
     return kick_to(p, V, vb, me, n_keepers, n_players, V.pos[vb, tgt, 0], V.pos[vb, tgt, 1], PASS_END_SPEED)
 
 
-@njit(cache=True)
+@kernel
 def keeper_without_ball_command(p, V, vb, me, n_keepers, n_players, length, width, now, cache, mem, mi):
     """GoToBall for the keeper that believes itself fastest, GetOpen for the others."""
     fastest = fastest_keeper_seen_by_keeper(p, V, vb, me, n_keepers, n_players, cache)
@@ -277,7 +276,7 @@ def keeper_without_ball_command(p, V, vb, me, n_keepers, n_players, length, widt
     return get_open(p, V, vb, me, n_players, n_keepers, n_players, length, width, fx, fy)
 
 
-@njit(cache=True)
+@kernel
 def taker_command(p, V, vb, me, n_keepers, n_players, now, cache, mem, mi, tidx, dt):
     """KeepawayPlayer::taker for taker ``me`` (a world index >= n_keepers)."""
     kmax = kick_dist(p)

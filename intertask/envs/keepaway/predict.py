@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from intertask._jit import kernel
 from intertask.sim.geometry import DEG, RAD, normalize_angle
 
 class View(NamedTuple):
@@ -155,7 +156,7 @@ def asin_deg(x):
 # --------------------------------------------------------------------------- ball
 
 
-@njit(cache=True)
+@kernel
 def ball_pred(p, bx, by, vx, vy, n):
     """Ball position and velocity after ``n`` cycles of decay (no noise, no bounds).
 
@@ -201,7 +202,7 @@ def state_after_dash(p, power, px, py, vx, vy, dir_deg):
     return px, py, vx * p.player_decay, vy * p.player_decay
 
 
-@njit(cache=True)
+@kernel
 def state_after_turn(p, moment, px, py, vx, vy, body):
     """predictStateAfterTurn: turn by moment / (1 + inertia * speed), then coast one cycle."""
     body = normalize_angle(body + moment / (1.0 + p.inertia_moment * hypot(vx, vy)))
@@ -209,7 +210,7 @@ def state_after_turn(p, moment, px, py, vx, vy, body):
     return px, py, vx, vy, body
 
 
-@njit(cache=True)
+@kernel
 def state_after_command(p, kind, value, px, py, vx, vy, body):
     """predictStateAfterCommand for a turn or a dash (a kick: coast, as dash(0)).
 
@@ -225,7 +226,7 @@ def state_after_command(p, kind, value, px, py, vx, vy, body):
     return px, py, vx, vy, body
 
 
-@njit(cache=True)
+@kernel
 def coast(p, px, py, vx, vy, n):
     """predictAgentPos(n, 0): position after n cycles without a command."""
     for _ in range(n):
@@ -259,7 +260,7 @@ def _power_for_dash_cs(p, relx, rely, c, s, vx, vy, n):
     return power
 
 
-@njit(cache=True)
+@kernel
 def power_for_dash(p, relx, rely, body, vx, vy, n):
     """getPowerForDash: power to cover the along-body distance in ``n`` cycles.
 
@@ -270,7 +271,7 @@ def power_for_dash(p, relx, rely, body, vx, vy, n):
     return _power_for_dash_cs(p, relx, rely, math.cos(body * DEG), math.sin(body * DEG), vx, vy, n)
 
 
-@njit(cache=True)
+@kernel
 def _turn_towards_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
     """command_turn_towards with cos/sin of the body given; the no-turn case needs no atan2."""
     kmax = kick_dist(p)
@@ -317,7 +318,7 @@ def _turn_towards_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s)
     return first
 
 
-@njit(cache=True)
+@kernel
 def command_turn_towards(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body):
     """predictCommandTurnTowards (moveBack = false): a turn moment, or NaN for "dash".
 
@@ -331,7 +332,7 @@ def command_turn_towards(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body):
     return _turn_towards_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, math.cos(body * DEG), math.sin(body * DEG))
 
 
-@njit(cache=True)
+@kernel
 def command_to_move_to_pos(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body):
     """predictCommandToMoveToPos: (CMD_TURN, moment) or (CMD_DASH, power)."""
     c = math.cos(body * DEG)
@@ -342,7 +343,7 @@ def command_to_move_to_pos(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body)
     return CMD_DASH, _power_for_dash_cs(p, tx - px, ty - py, c, s, vx, vy, n_cycles)
 
 
-@njit(cache=True)
+@kernel
 def move_step(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
     """One simulated cycle of predictCommandToMoveToPos followed by predictStateAfterCommand.
 
@@ -363,7 +364,7 @@ def move_step(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
     return px + vx, py + vy, vx * p.player_decay, vy * p.player_decay, body, c, s
 
 
-@njit(cache=True)
+@kernel
 def cycles_for_distance(p, dist, speed):
     """predictNrCyclesForDistance: the closed-form run of *another* player (full dashes)."""
     kmax = kick_dist(p)
@@ -383,7 +384,7 @@ def cycles_for_distance(p, dist, speed):
     return max(0, n)
 
 
-@njit(cache=True)
+@kernel
 def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
     """predictNrCyclesToPoint: cycles for a player to get within kick distance of (tx, ty).
 
@@ -424,7 +425,7 @@ def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
     return n
 
 
-@njit(cache=True)
+@kernel
 def other_player_start(V, vb, o, is_opponent, tx, ty):
     """Where predictNrCyclesToPoint starts for another player: (x, y, vx, vy, body, n0).
 

@@ -22,6 +22,7 @@ import math
 
 from numba import njit
 
+from intertask._jit import kernel
 from intertask.envs.keepaway.predict import (
     CMD_DASH,
     CMD_KICK,
@@ -59,7 +60,7 @@ def frame0(side):
 # --------------------------------------------------------------------------- set queries
 
 
-@njit(cache=True)
+@kernel
 def closest_in_range(V, vb, lo, hi, tx, ty, exclude):
     """getClosestInSetTo over players lo..hi-1 to (tx, ty): (index, distance).
 
@@ -78,7 +79,7 @@ def closest_in_range(V, vb, lo, hi, tx, ty, exclude):
     return best, dmin
 
 
-@njit(cache=True)
+@kernel
 def sort_closest_to(V, vb, idx, n, tx, ty, dists):
     """sortClosestTo: the benchmark's in-place exchange sort of ``idx[:n]`` by distance."""
     for i in range(n):
@@ -97,7 +98,7 @@ def sort_closest_to(V, vb, idx, n, tx, ty, dists):
 # --------------------------------------------------------------------------- movement
 
 
-@njit(cache=True)
+@kernel
 def turn_body_to_point(p, V, vb, me, tx, ty, k):
     """turnBodyToPoint(pos, k): face the point as seen from the position after k coasting cycles."""
     px, py, _, _ = coast(p, V.pos[vb, me, 0], V.pos[vb, me, 1], V.vel[vb, me, 0], V.vel[vb, me, 1], k)
@@ -105,21 +106,21 @@ def turn_body_to_point(p, V, vb, me, tx, ty, k):
     return CMD_TURN, angle_for_turn(p, ang, hypot(V.vel[vb, me, 0], V.vel[vb, me, 1])), 0.0
 
 
-@njit(cache=True)
+@kernel
 def turn_body_to_ball(p, V, vb, me):
     """turnBodyToObject(BALL): face the ball's position next cycle."""
     bx, by, _, _ = ball_pred(p, V.ball_pos[vb, 0], V.ball_pos[vb, 1], V.ball_vel[vb, 0], V.ball_vel[vb, 1], 1)
     return turn_body_to_point(p, V, vb, me, bx, by, 1)
 
 
-@njit(cache=True)
+@kernel
 def dash_to_point(p, V, vb, me, tx, ty, k):
     px = V.pos[vb, me, 0]
     py = V.pos[vb, me, 1]
     return CMD_DASH, power_for_dash(p, tx - px, ty - py, V.body[vb, me], V.vel[vb, me, 0], V.vel[vb, me, 1], k), 0.0
 
 
-@njit(cache=True)
+@kernel
 def move_to_pos(p, V, vb, me, tx, ty, when_turn, dist_back):
     """moveToPos: dash if the target lies within ``when_turn`` of the body, else directTowards."""
     px = V.pos[vb, me, 0]
@@ -152,7 +153,7 @@ def move_to_pos(p, V, vb, me, tx, ty, when_turn, dist_back):
 # --------------------------------------------------------------------------- ball handling
 
 
-@njit(cache=True)
+@kernel
 def accelerate_ball_to_velocity(p, V, vb, me, vdx, vdy):
     """accelerateBallToVelocity: one exact kick, or a full-power kick parallel to the wish."""
     px = V.pos[vb, me, 0]
@@ -177,7 +178,7 @@ def accelerate_ball_to_velocity(p, V, vb, me, vdx, vdy):
     return CMD_KICK, p.maxpower, normalize_angle(gdir - body)
 
 
-@njit(cache=True)
+@kernel
 def freeze_ball(p, V, vb, me):
     """freezeBall: stop the ball; if that would leave it outside the kickable area, pull it in."""
     px = V.pos[vb, me, 0]
@@ -213,7 +214,7 @@ def freeze_ball(p, V, vb, me):
     return accelerate_ball_to_velocity(p, V, vb, me, tx - bx, ty - by)
 
 
-@njit(cache=True)
+@kernel
 def kick_ball_close_to_body(p, V, vb, me, ang, kick_ratio):
     """kickBallCloseToBody: put the ball at body-relative ``ang`` next to the body next cycle."""
     px = V.pos[vb, me, 0]
@@ -257,7 +258,7 @@ def kick_ball_close_to_body(p, V, vb, me, ang, kick_ratio):
     return CMD_KICK, power, kdir
 
 
-@njit(cache=True)
+@kernel
 def hold_ball(p, V, vb, me, side, opp_lo, opp_hi, dist_thr):
     """holdBall: keep the ball on the far side from the closest opponent, or turn to goal.
 
@@ -286,7 +287,7 @@ def hold_ball(p, V, vb, me, side, opp_lo, opp_hi, dist_thr):
     return kick_ball_close_to_body(p, V, vb, me, ang, dist_thr)
 
 
-@njit(cache=True)
+@kernel
 def kick_to(p, V, vb, me, opp_lo, opp_hi, tx, ty, end_speed):
     """kickTo: pass so that the ball arrives at (tx, ty) with ``end_speed`` (1.2 for PASS_NORMAL)."""
     px = V.pos[vb, me, 0]
@@ -340,7 +341,7 @@ def kick_to(p, V, vb, me, opp_lo, opp_hi, tx, ty, end_speed):
 # --------------------------------------------------------------------------- intercepting
 
 
-@njit(cache=True)
+@kernel
 def _collide_with_ball(p, V, vb, me, side):
     """collideWithBall: a turn or dash that runs into the ball next cycle, if one exists."""
     px = V.pos[vb, me, 0]
@@ -365,7 +366,7 @@ def _collide_with_ball(p, V, vb, me, side):
     return CMD_NONE, 0.0
 
 
-@njit(cache=True)
+@kernel
 def _line_circle_first(px, py, ang, cx, cy, r, side):
     """Intersections of the line through p with direction ``ang`` and a circle.
 
@@ -400,7 +401,7 @@ def _line_circle_first(px, py, ang, cx, cy, r, side):
     return 2, x1, y1, x2, y2
 
 
-@njit(cache=True)
+@kernel
 def intercept_close(p, V, vb, me, side, opp_lo, opp_hi):
     """interceptClose: kick-free ways to have the ball in one or two cycles."""
     kmax = kick_dist(p)
@@ -491,7 +492,7 @@ def intercept_close(p, V, vb, me, side, opp_lo, opp_hi):
     return CMD_NONE, 0.0, 0.0
 
 
-@njit(cache=True)
+@kernel
 def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
     """intercept(): interceptClose for a ball within reach, else the planned interception.
 
@@ -603,7 +604,7 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
 # --------------------------------------------------------------------------- get open and mark
 
 
-@njit(cache=True)
+@kernel
 def nr_in_cone(V, vb, lo, hi, width, sx, sy, ex, ey):
     """getNrInSetInCone: players lo..hi-1 inside the cone with apex (sx, sy) towards (ex, ey)."""
     lx = ex - sx
@@ -624,7 +625,7 @@ def nr_in_cone(V, vb, lo, hi, width, sx, sy, ex, ey):
     return count
 
 
-@njit(cache=True)
+@kernel
 def least_congested_point(V, vb, me, n_players, opp_lo, opp_hi, length, width, fromx, fromy):
     """leastCongestedPointForPassInRectangle: the 5x5 grid point with the lowest sum of 1/d
     over the other players whose pass lane from ``from`` holds no opponent."""
@@ -656,7 +657,7 @@ def least_congested_point(V, vb, me, n_players, opp_lo, opp_hi, length, width, f
     return best_x, best_y
 
 
-@njit(cache=True)
+@kernel
 def get_open(p, V, vb, me, n_players, opp_lo, opp_hi, length, width, fromx, fromy):
     """getOpenForPassFromInRectangle: go to the least congested open point, or face the ball there."""
     tx, ty = least_congested_point(V, vb, me, n_players, opp_lo, opp_hi, length, width, fromx, fromy)
@@ -665,7 +666,7 @@ def get_open(p, V, vb, me, n_players, opp_lo, opp_hi, length, width, fromx, from
     return move_to_pos(p, V, vb, me, tx, ty, WHEN_TO_TURN, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def mark(p, V, vb, me, side, o):
     """mark(o, 4.0, MARK_BALL): stand 4 m from keeper ``o`` towards the ball."""
     bx = V.ball_pos[vb, 0]
@@ -693,7 +694,7 @@ def mark(p, V, vb, me, side, o):
     return move_to_pos(p, V, vb, me, mx, my, 25.0, 3.0)
 
 
-@njit(cache=True)
+@kernel
 def mark_most_open_opponent(p, V, vb, me, side, with_ball, n_keepers, n_players):
     """markMostOpenOpponent: mark the highest-numbered keeper with no taker in its lane.
 
