@@ -492,6 +492,29 @@ def intercept_close(p, V, vb, me, side, opp_lo, opp_hi):
     return CMD_NONE, 0.0, 0.0
 
 
+REACH_MARGIN = 1e-9  # m: a bound proves a run hopeless only with room for rounding
+
+
+@njit(cache=True, inline="always")
+def reach_bound(p, k, speed):
+    """An upper bound on how far the players' own motion model (full dashes, effort 1) carries
+    a player in ``k`` cycles from ``speed`` (its velocity after the last decay).
+
+    Cycle j moves the player by at most g_j, g_1 = min(player_speed_max, speed + a) and
+    g_{j+1} = decay * g_j + a, with a = maxpower * dash_power_rate the largest dash: the sum
+    is k f + (g_1 - f)(1 - decay^k)/(1 - decay) with f = a/(1 - decay), bounded below without
+    the power.  Tighter than k * player_speed_max, because f (1.0 m) is below the speed cap.
+    """
+    if k <= 0:
+        return 0.0
+    a = p.maxpower * p.dash_power_rate
+    f = a / (1.0 - p.player_decay)
+    g1 = min(p.player_speed_max, speed + a)
+    if g1 < f:
+        return (k - 1) * f + g1
+    return k * f + (g1 - f) / (1.0 - p.player_decay)
+
+
 @kernel
 def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
     """intercept(): interceptClose for a ball within reach, else the planned interception.
@@ -549,14 +572,18 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
         if min_cyc != 100 and not stable_possible and not safer_possible:
             t += 1
             continue
+        if hypot(px - pbx, py - pby) - reach_bound(p, t, hypot(vx, vy)) >= kmax + REACH_MARGIN:
+            t += 1  # the run cannot end within kmax: skip it (it would change nothing)
+            continue
         sx, sy, svx, svy, sb = px, py, vx, vy, body
         cb = math.cos(body * DEG)
         sn = math.sin(body * DEG)
         reachable = True
         for i in range(t):
             sx, sy, svx, svy, sb, cb, sn = move_step(p, pbx, pby, t - i, 2.5, sx, sy, svx, svy, sb, cb, sn)
-            # a player covers at most player_speed_max per cycle: stop a hopeless run early
-            if hypot(sx - pbx, sy - pby) - (t - i - 1) * p.player_speed_max >= kmax:
+            # stop a hopeless run early: the distance left minus the most the remaining cycles can cover
+            gap = hypot(sx - pbx, sy - pby)
+            if gap - (t - i - 1) * p.player_speed_max >= kmax or gap - reach_bound(p, t - i - 1, hypot(svx, svy)) >= kmax + REACH_MARGIN:
                 reachable = False
                 break
         if not reachable:
