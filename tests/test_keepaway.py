@@ -348,3 +348,34 @@ def test_finished_episode_statistics_leave_out_the_guards_episodes():
     row = r.to_dict()
     assert row["n_limit"] == int((~done).sum()) and row["mean_hold_finished_s"] == pytest.approx(r.mean_finished_hold_s, abs=1e-4)
     assert f"{int(done.sum())} episodes ended by the rules" in r.summary()
+
+
+@pytest.mark.parametrize("server", [9, 19])
+def test_reach_bound_covers_every_simulated_run(server):
+    # The interception search skips runs that reach_bound proves hopeless, so it must bound
+    # the players' motion model from above for any start and target, or episodes would change.
+    from intertask.envs.keepaway.env import keepaway_server_params
+    from intertask.envs.keepaway.predict import move_step, player_model
+    from intertask.envs.keepaway.skills import reach_bound
+
+    pm = player_model(keepaway_server_params(server))
+    rng = np.random.default_rng(server)
+    tightest = np.inf
+    for _ in range(400):
+        px, py = rng.uniform(-10, 10, 2)
+        speed = rng.uniform(0.0, pm.player_speed_max)
+        heading = rng.uniform(-np.pi, np.pi)
+        vx, vy = speed * np.cos(heading), speed * np.sin(heading)
+        body = rng.uniform(-180.0, 180.0)
+        tx, ty = rng.uniform(-25, 25, 2)
+        k = int(rng.integers(1, 26))
+        sx, sy, svx, svy, sb = px, py, vx, vy, body
+        c, s = np.cos(np.radians(body)), np.sin(np.radians(body))
+        for i in range(k):
+            sx, sy, svx, svy, sb, c, s = move_step(pm, tx, ty, k - i, 2.5, sx, sy, svx, svy, sb, c, s)
+            moved = np.hypot(sx - px, sy - py)
+            bound = reach_bound(pm, i + 1, speed)
+            assert moved <= bound + 1e-12, (i + 1, moved, bound)
+            tightest = min(tightest, bound - moved)
+        assert reach_bound(pm, k, speed) <= k * pm.player_speed_max + 1e-12  # never looser than the old one
+    assert tightest < 0.05  # and not vacuous: some full-speed straight runs come close to it

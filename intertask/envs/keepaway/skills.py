@@ -502,8 +502,9 @@ def reach_bound(p, k, speed):
 
     Cycle j moves the player by at most g_j, g_1 = min(player_speed_max, speed + a) and
     g_{j+1} = decay * g_j + a, with a = maxpower * dash_power_rate the largest dash: the sum
-    is k f + (g_1 - f)(1 - decay^k)/(1 - decay) with f = a/(1 - decay), bounded below without
-    the power.  Tighter than k * player_speed_max, because f (1.0 m) is below the speed cap.
+    is k f + (g_1 - f)(1 - decay^k)/(1 - decay) with f = a/(1 - decay), bounded here without
+    the power, and by k * player_speed_max.  Over a few cycles it is much tighter than the
+    latter alone, because f (1.0 m) is below the speed cap.
     """
     if k <= 0:
         return 0.0
@@ -511,8 +512,10 @@ def reach_bound(p, k, speed):
     f = a / (1.0 - p.player_decay)
     g1 = min(p.player_speed_max, speed + a)
     if g1 < f:
-        return (k - 1) * f + g1
-    return k * f + (g1 - f) / (1.0 - p.player_decay)
+        bound = (k - 1) * f + g1
+    else:
+        bound = k * f + (g1 - f) / (1.0 - p.player_decay)
+    return min(bound, k * p.player_speed_max)
 
 
 @kernel
