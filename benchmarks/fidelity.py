@@ -11,8 +11,8 @@ server's rules (ball out or taken).  The reference figures come from
 keepaway logs, which list finished episodes only, of runs of a fixed length
 (inferred: the three episode counts each make about 300-360 s at the
 measured cycle rates), so an episode that never ends (a frozen position;
-ours stop at the 600 s guard) cannot appear in them.  Guard-stopped episodes are counted and shown beside
-the all-episode mean, never dropped silently.
+ours stop at the 600 s guard) cannot appear in them.  Guard-stopped episodes
+are counted and shown beside the all-episode mean, never dropped silently.
 
 Reference numbers:
 
@@ -74,9 +74,8 @@ def main():
             row["histogram_2s"] = {"edges_s": edges.tolist(), "counts": counts.tolist()}
             row["schedule"] = obs
             line = f"server {server:>2} {obs:<11} {pol:<6} {r.mean_hold_s:6.2f} s (std {r.std_hold_s:5.2f}, SEM {r.sem_hold_s:.3f}, median {np.median(r.hold_s):4.1f}) out {100 * r.ended_out:5.1f}%"
-            n_limit = int(r.episodes - r.finished.sum())
-            if n_limit:
-                line += f" [{n_limit} at the guard; finished: {r.mean_finished_hold_s:.2f} s, out {100 * r.ended_out_of_finished:.1f}%]"
+            if r.n_limit:
+                line += f" [{r.n_limit} at the guard; finished: {r.mean_finished_hold_s:.2f} s, out {100 * r.ended_out_of_finished:.1f}%]"
             if server == 19:
                 # The reference is a .kwy log of a fixed-length run: it lists only episodes that
                 # ended by the rules, so compare with ours that did (the guard's are counted above).
@@ -112,8 +111,7 @@ def _plot(results, path):
             edges, counts = r.histogram(2.0)
             ax.bar(edges[:-1], counts / counts.sum(), width=2.0, align="edge", alpha=0.7, label="intertask")
             ax.set_xlim(0, 40)
-            n_limit = int(r.episodes - r.finished.sum())
-            guard = f", {n_limit} at guard; finished {r.mean_finished_hold_s:.2f} s" if n_limit else ""
+            guard = f", {r.n_limit} at guard; finished {r.mean_finished_hold_s:.2f} s" if r.n_limit else ""
             ax.set_title(f"{pol}: server {server}, {obs} (mean {r.mean_hold_s:.2f} s{guard})", fontsize=9)
             if server == 19:
                 ax.axvline(REFERENCE_19[pol]["mean"], color="k", ls="--", label="rcssserver 19 mean")

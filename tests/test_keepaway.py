@@ -339,14 +339,14 @@ def test_finished_episode_statistics_leave_out_the_guards_episodes():
     d, ended = task.run_episodes(40)
     d, ended = d[0], ended[0]
     assert (ended == 2).any() and (ended != 2).any()
-    r = EvalResult(3, 2, "hold", 20.0, 20.0, 9, 1, d, ended, wall_s=1.0, sim_cycles=int(d.sum()), extra={"max_episode_s": 3.0})
+    r = EvalResult(3, 2, "hold", 20.0, 20.0, 19, 1, d, ended, wall_s=1.0, sim_cycles=int(d.sum()), extra={"max_episode_s": 3.0})
     done = ended != 2
     assert np.array_equal(r.finished, done)
     assert r.mean_finished_hold_s == pytest.approx(d[done].mean() / 10)
     assert r.mean_finished_hold_s < r.mean_hold_s  # the guard's 3 s episodes are longer than any finished one
     assert r.ended_out_of_finished == pytest.approx(np.mean(ended[done] == 0))
     row = r.to_dict()
-    assert row["n_limit"] == int((~done).sum()) and row["mean_hold_finished_s"] == pytest.approx(r.mean_finished_hold_s, abs=1e-4)
+    assert r.n_limit == row["n_limit"] == int((~done).sum()) and row["mean_hold_finished_s"] == pytest.approx(r.mean_finished_hold_s, abs=1e-4)
     assert f"{int(done.sum())} episodes ended by the rules" in r.summary()
 
 

@@ -73,6 +73,11 @@ class EvalResult:
         return float(np.mean(self.ended == ENDED_LIMIT))
 
     @property
+    def n_limit(self) -> int:
+        """Episodes stopped by the max_episode_s guard (frozen positions), not by the rules."""
+        return int(np.sum(self.ended == ENDED_LIMIT))
+
+    @property
     def finished(self) -> np.ndarray:
         """Mask of the episodes that ended by the server's rules (out or taken), not at the guard.
 
@@ -122,7 +127,7 @@ class EvalResult:
             "ended_limit": round(self.ended_limit, 4),
             "n_out": int(np.sum(self.ended == ENDED_OUT)),
             "n_taken": int(np.sum(self.ended == ENDED_TAKEN)),
-            "n_limit": int(np.sum(self.ended == ENDED_LIMIT)),
+            "n_limit": self.n_limit,
             "mean_hold_finished_s": round(self.mean_finished_hold_s, 4),
             "ended_out_of_finished": round(self.ended_out_of_finished, 4),
             "sim_hours": round(self.sim_hours, 4),
