@@ -227,7 +227,14 @@ def test_caps_hold_after_any_kick(vx, vy, power, direction, bx, by, version, see
     w.ball_pos[0] = [bx, by]
     w.ball_vel[0] = [vx, vy]
     ph.kick(p, w, 0, 0, power, direction)
-    assert np.hypot(*w.ball_acc[0]) <= p.maxpower * p.kick_power_rate * (1 + 1e-9) + 0.3  # + kick noise
+    # The server's effective power: |power| kick_power_rate (1 - 0.25 dir/180 - 0.25 dist_ball/margin),
+    # whose factor exceeds 1 when the ball overlaps the body (dist_ball < 0), plus the v12+ noise
+    # of at most kick_rand |power|/maxpower (pos_rate + speed_rate).
+    dist_ball = math.hypot(bx, by) - p.player_size - p.ball_size
+    pos_rate = 0.5 + 0.25 * (1.0 + dist_ball / p.kickable_margin)
+    speed_rate = 0.5 + 0.5 * math.hypot(vx, vy) / (p.ball_speed_max * p.ball_decay)
+    most = abs(power) * p.kick_power_rate * (1.0 - 0.25 * dist_ball / p.kickable_margin) + p.kick_rand * abs(power) / p.maxpower * (pos_rate + speed_rate)
+    assert np.hypot(*w.ball_acc[0]) <= most * (1 + 1e-9) + 1e-12
     ph.move_objects(p, w, 0)
     # after the cap the speed is at most ball_speed_max; noise adds up to ball_rand of it; then decay
     speed_before_decay = np.hypot(*w.ball_vel[0]) / p.ball_decay
