@@ -571,7 +571,8 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
         # first, the stable or a safer point; test those cheap conditions first.
         d_old = hypot(pbx - oldx, pby - oldy)
         stable_possible = d_old < min(1.0, min_old) and hypot(vbx, vby) > 0.6
-        safer_possible = (t <= min_cyc + 3 or t <= old_cyc + 3) and abs(pby) < 32.0 and abs(pbx) < 50.0
+        # (a safer point must also beat a first point that is not already within half the reach)
+        safer_possible = (t <= min_cyc + 3 or t <= old_cyc + 3) and abs(pby) < 32.0 and abs(pbx) < 50.0 and dist_icpt > 0.50 * kmax
         if min_cyc != 100 and not stable_possible and not safer_possible:
             t += 1
             continue
