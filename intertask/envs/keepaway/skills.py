@@ -571,7 +571,8 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
         # first, the stable or a safer point; test those cheap conditions first.
         d_old = hypot(pbx - oldx, pby - oldy)
         stable_possible = d_old < min(1.0, min_old) and hypot(vbx, vby) > 0.6
-        # (a safer point must also beat a first point that is not already within half the reach)
+        # UvA's safer-point test, less the run's own distance: near the best or old point, on the
+        # field, and only while the current interception is farther than half the kickable distance
         safer_possible = (t <= min_cyc + 3 or t <= old_cyc + 3) and abs(pby) < 32.0 and abs(pbx) < 50.0 and dist_icpt > 0.50 * kmax
         if min_cyc != 100 and not stable_possible and not safer_possible:
             t += 1
@@ -602,7 +603,7 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
                 old_cyc = t
                 dist_icpt = d_me
                 min_old = d_old
-            elif d_me < dist_icpt and dist_icpt > 0.50 * kmax and safer_possible:
+            elif d_me < dist_icpt and safer_possible:  # safer_possible holds the 0.5 kmax test
                 min_cyc = t
                 dist_icpt = d_me
                 if old_cyc == min_cyc - 1:
