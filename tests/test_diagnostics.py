@@ -25,10 +25,16 @@ def _load():
     return mod
 
 
-def test_patch_applies_and_tags_every_path(tmp_path):
-    mod = _load()
+@pytest.fixture
+def scratch(tmp_path):
+    """The diagnostic module and an unpatched copy of the installed package."""
     pkg = tmp_path / "intertask"
     shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    return _load(), pkg
+
+
+def test_patch_applies_and_tags_every_path(scratch):
+    mod, pkg = scratch
     mod.patch(pkg, (2.0,))
     skills = (pkg / "envs" / "keepaway" / "skills.py").read_text()
     core = (pkg / "envs" / "keepaway" / "core.py").read_text()
@@ -42,15 +48,14 @@ def test_patch_applies_and_tags_every_path(tmp_path):
     assert skills.count("(4.0 if c_kind == CMD_DASH else 0.0)") == 2  # collide
     assert sorted(mod.TAGS.values()) == [1.0, 2.0, 3.0, 4.0]
     assert "S.cmd_v2[b, i] in (2.0,)" in core
-    assert "def dash_backwards" in physics
+    assert "def dash(p, w, b, i, power, direction, v9_rule=False):" in physics
+    assert "if p.omni_dash and not v9_rule:" in physics
     # the installed package itself is untouched
-    assert "dash_backwards" not in (Path(intertask.__file__).parent / "sim" / "physics.py").read_text()
+    assert "v9_rule" not in (Path(intertask.__file__).parent / "sim" / "physics.py").read_text()
 
 
-def test_patch_refuses_code_it_does_not_recognise(tmp_path):
-    mod = _load()
-    pkg = tmp_path / "intertask"
-    shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+def test_patch_refuses_code_it_does_not_recognise(scratch):
+    mod, pkg = scratch
     skills = pkg / "envs" / "keepaway" / "skills.py"
     skills.write_text(skills.read_text().replace("return CMD_DASH, bpw, 0.0", "return CMD_DASH, bpw + 0.0, 0.0"))
     with pytest.raises(SystemExit, match="bpw"):

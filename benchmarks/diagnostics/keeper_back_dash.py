@@ -75,32 +75,21 @@ def patch(pkg: Path, tags: tuple[float, ...]) -> None:
     core = pkg / "envs" / "keepaway" / "core.py"
     c = core.read_text()
     w = "core.py"
-    c = _replace(c, "from intertask.sim.physics import collisions, dash,", "from intertask.sim.physics import dash_backwards, collisions, dash,", w)
     c = _replace(c, "            dash(p, W, b, i, float(int(S.cmd_v1[b, i])), 0.0)\n",
                  f"            if i < N and S.cmd_v1[b, i] < 0.0 and S.cmd_v2[b, i] in {tags!r}:\n"
-                 "                dash_backwards(p, W, b, i, float(int(S.cmd_v1[b, i])))\n"
+                 "                dash(p, W, b, i, float(int(S.cmd_v1[b, i])), 0.0, True)\n"
                  "            else:\n"
                  "                dash(p, W, b, i, float(int(S.cmd_v1[b, i])), 0.0)\n", w)
     core.write_text(c)
 
+    # the package's own v9 dash rule (power clipped to minpower -100, twice the stamina backwards)
     physics = pkg / "sim" / "physics.py"
-    physics.write_text(physics.read_text() + '''
-
-@kernel
-def dash_backwards(p, w, b, i, power):
-    """Diagnostic only: a negative-power dash as a v9 server runs it."""
-    power = max(power, -100.0)
-    need = -2.0 * power
-    stamina = w.stamina[b, i]
-    if need > stamina + p.extra_stamina:
-        need = stamina + p.extra_stamina
-        power = -need / 2.0
-    w.stamina[b, i] = max(0.0, stamina - need)
-    eff = w.effort[b, i] * power * p.dash_power_rate
-    a = w.body[b, i] * DEG
-    w.acc[b, i, 0] += eff * math.cos(a)
-    w.acc[b, i, 1] += eff * math.sin(a)
-''')
+    t = physics.read_text()
+    w = "physics.py"
+    t = _replace(t, "def dash(p, w, b, i, power, direction):\n", "def dash(p, w, b, i, power, direction, v9_rule=False):\n", w)
+    t = _replace(t, "    if p.omni_dash:\n        power = _clip(power, p.min_dash_power, p.max_dash_power)\n",
+                 "    if p.omni_dash and not v9_rule:\n        power = _clip(power, p.min_dash_power, p.max_dash_power)\n", w)
+    physics.write_text(t)
 
 
 def main() -> int:
