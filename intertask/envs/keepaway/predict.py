@@ -202,11 +202,32 @@ def state_after_dash(p, power, px, py, vx, vy, dir_deg):
     return px, py, vx * p.player_decay, vy * p.player_decay
 
 
+@njit(cache=True, inline="always")
+def _state_after_no_dash(p, px, py, vx, vy, body):
+    """``state_after_dash(p, 0.0, ...)`` to the last bit, without its cos and sin.
+
+    A zero-power dash adds 0.0 * cos and 0.0 * sin to the velocity, which
+    leaves a non-zero component exactly as it is; only a component that is
+    zero can change (its sign takes the sign of the cosine or sine), so the
+    trigonometry is done for that case alone.  Simulated turns make up much
+    of a player's planning, and each used to pay for a sincos here.
+    """
+    if vx == 0.0 or vy == 0.0:
+        return state_after_dash(p, 0.0, px, py, vx, vy, body)
+    s = hypot(vx, vy)
+    if s > p.player_speed_max:
+        vx *= p.player_speed_max / s
+        vy *= p.player_speed_max / s
+    px += vx
+    py += vy
+    return px, py, vx * p.player_decay, vy * p.player_decay
+
+
 @kernel
 def state_after_turn(p, moment, px, py, vx, vy, body):
     """predictStateAfterTurn: turn by moment / (1 + inertia * speed), then coast one cycle."""
     body = normalize_angle(body + moment / (1.0 + p.inertia_moment * hypot(vx, vy)))
-    px, py, vx, vy = state_after_dash(p, 0.0, px, py, vx, vy, body)
+    px, py, vx, vy = _state_after_no_dash(p, px, py, vx, vy, body)
     return px, py, vx, vy, body
 
 
@@ -222,7 +243,7 @@ def state_after_command(p, kind, value, px, py, vx, vy, body):
     if kind == CMD_DASH:
         px, py, vx, vy = state_after_dash(p, value, px, py, vx, vy, body)
         return px, py, vx, vy, body
-    px, py, vx, vy = state_after_dash(p, 0.0, px, py, vx, vy, body)
+    px, py, vx, vy = _state_after_no_dash(p, px, py, vx, vy, body)
     return px, py, vx, vy, body
 
 
