@@ -1,9 +1,11 @@
-"""The back-dash diagnostic's patch still fits the package it patches.
+"""The diagnostics in ``benchmarks/diagnostics/`` still measure what they say.
 
-``benchmarks/diagnostics/keeper_back_dash.py`` rewrites a scratch copy of the
-package by exact string replacement; if the skill code it targets changes,
-the diagnostic must fail loudly rather than measure something else.  This
-checks the patch against the current source (without compiling the copy).
+``keeper_back_dash.py`` rewrites a scratch copy of the package by exact
+string replacement; if the skill code it targets changes, the diagnostic
+must fail loudly rather than measure something else.  This checks the patch
+against the current source (without compiling the copy).  ``see_phase.py``
+plays the model's own worlds with the players' see phases overridden; its
+"random" row must be exactly the model's synchronous run.
 """
 
 import ast
@@ -11,6 +13,7 @@ import importlib.util
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import intertask
@@ -60,3 +63,21 @@ def test_patch_refuses_code_it_does_not_recognise(scratch):
     skills.write_text(skills.read_text().replace("return CMD_DASH, bpw, 0.0", "return CMD_DASH, bpw + 0.0, 0.0"))
     with pytest.raises(SystemExit, match="bpw"):
         mod.patch(pkg, (2.0,))
+
+
+def _load_see_phase():
+    spec = importlib.util.spec_from_file_location("see_phase", ROOT / "benchmarks" / "diagnostics" / "see_phase.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_see_phase_random_row_is_the_models_own_synchronous_run():
+    from intertask.envs.keepaway.evaluate import evaluate
+
+    mod = _load_see_phase()
+    durations, endings = mod.play("random", "hand", 19, 0, 0, [6])
+    r = evaluate(3, 2, "hand", 6, 20.0, 19, seed=0, observation="noisy", synch_mode=True)
+    assert np.array_equal(durations, r.durations)
+    forced, _ = mod.play("1", "hand", 19, 0, 0, [6])
+    assert not np.array_equal(forced, durations)  # putting every player in phase 1 changes the run
