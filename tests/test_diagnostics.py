@@ -5,7 +5,8 @@ string replacement; if the skill code it targets changes, the diagnostic
 must fail loudly rather than measure something else.  This checks the patch
 against the current source (without compiling the copy).  ``see_phase.py``
 plays the model's own worlds with the players' see phases overridden; its
-"random" row must be exactly the model's synchronous run.
+"random" row must be exactly the model's synchronous run.  ``client_rules.py``
+patches a scratch copy like the first; its patches must fit too.
 """
 
 import ast
@@ -81,3 +82,31 @@ def test_see_phase_random_row_is_the_models_own_synchronous_run():
     assert np.array_equal(durations, r.durations)
     forced, _ = mod.play("1", "hand", 19, 0, 0, [6])
     assert not np.array_equal(forced, durations)  # putting every player in phase 1 changes the run
+
+
+def _load_client_rules():
+    spec = importlib.util.spec_from_file_location("client_rules", ROOT / "benchmarks" / "diagnostics" / "client_rules.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize("rules", [("pass-message",), ("kick-fault",), ("pass-message", "kick-fault")])
+def test_client_rules_patch_applies(scratch, rules):
+    _, pkg = scratch
+    mod = _load_client_rules()
+    mod.patch(pkg, rules)
+    core = (pkg / "envs" / "keepaway" / "core.py").read_text()
+    ast.parse(core)
+    assert ("S.said_pass[b] = kicker + 1" in core) == ("pass-message" in rules)
+    assert ("S.kick_failed[b, i] = 1" in core) == ("kick-fault" in rules)
+    assert "said_pass" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
+
+
+def test_client_rules_patch_refuses_code_it_does_not_recognise(scratch):
+    _, pkg = scratch
+    mod = _load_client_rules()
+    core = pkg / "envs" / "keepaway" / "core.py"
+    core.write_text(core.read_text().replace("    move_objects(p, W, b)\n", "    move_objects(p, W, b)  # moved\n"))
+    with pytest.raises(SystemExit, match="client_rules"):
+        mod.patch(pkg, ("pass-message",))
