@@ -91,16 +91,14 @@ def _load_client_rules():
     return mod
 
 
-@pytest.mark.parametrize("rules", [("pass-message",), ("kick-fault",), ("pass-message", "kick-fault")])
-def test_client_rules_patch_applies(scratch, rules):
+def test_client_rules_patch_applies(scratch):
     _, pkg = scratch
     mod = _load_client_rules()
-    mod.patch(pkg, rules)
+    mod.patch(pkg, ("kick-fault",))
     core = (pkg / "envs" / "keepaway" / "core.py").read_text()
     ast.parse(core)
-    assert ("S.said_pass[b] = kicker + 1" in core) == ("pass-message" in rules)
-    assert ("S.kick_failed[b, i] = 1" in core) == ("kick-fault" in rules)
-    assert "said_pass" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
+    assert "S.kick_failed[b, i] = 1" in core and "kick_failed=np.zeros((B, P), dtype=np.int64)" in core
+    assert "kick_failed" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
 
 
 def test_client_rules_patch_refuses_code_it_does_not_recognise(scratch):
@@ -109,4 +107,4 @@ def test_client_rules_patch_refuses_code_it_does_not_recognise(scratch):
     core = pkg / "envs" / "keepaway" / "core.py"
     core.write_text(core.read_text().replace("    move_objects(p, W, b)\n", "    move_objects(p, W, b)  # moved\n"))
     with pytest.raises(SystemExit, match="client_rules"):
-        mod.patch(pkg, ("pass-message",))
+        mod.patch(pkg, ("kick-fault",))

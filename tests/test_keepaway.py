@@ -304,8 +304,10 @@ def test_noisy_mode_sees_two_cycles_in_three_and_predicts_between():
         core.advance(task.params, task.config, S, 0, 0, 1)
         core._begin_cycle(task.params, task.config, S, 0)  # what the players believe this cycle
         sees.append(bool(core.fresh_see(S, 0, 0)))
-        # keeper 0's estimate of taker 1 vs the truth
-        errors.append(np.hypot(*(S.bel_pos[0 * P + 0, 3] - S.pos[0, 3])))
+        # keeper 0's estimate of taker 1 vs the truth (not in a new episode's first cycle: the
+        # referee's reset makes every estimate unknown until a see, and the players search)
+        if S.episode_start[0] != S.cycle[0]:
+            errors.append(np.hypot(*(S.bel_pos[0 * P + 0, 3] - S.pos[0, 3])))
     assert sum(sees) == 40  # exactly two of every three cycles
     assert 0 < max(errors) < 3.0  # quantized, never exact, never far off
     assert S.bel_ls_age[0, 3] in (0, 1)
@@ -379,3 +381,54 @@ def test_reach_bound_covers_every_simulated_run(server):
             tightest = min(tightest, bound - moved)
         assert reach_bound(pm, k, speed) <= k * pm.player_speed_max + 1e-12  # never looser than the old one
     assert tightest < 0.05  # and not vacuous: some full-speed straight runs come close to it
+
+
+def _beliefs(S):
+    from intertask.envs.keepaway.predict import View
+
+    return View(S.bel_ball_pos, S.bel_ball_vel, S.bel_pos, S.bel_vel, S.bel_body, S.bel_ls_pos, S.bel_ls_vel, S.bel_ls_body, S.bel_ls_age, S.bel_ls_pos_age)
+
+
+def test_a_pass_kick_is_announced_and_a_hold_kick_is_not():
+    from intertask.envs.keepaway.perception import pass_message
+
+    task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
+    S = task.state
+    Bel = _beliefs(S)
+    r = 0  # keeper 0's own picture in world 0
+    S.bel_pos[r, 0] = (0.0, 0.0)
+    S.bel_vel[r, 0] = (0.0, 0.0)
+    S.bel_body[r, 0] = 0.0
+    S.bel_ball_pos[r] = (0.5, 0.0)
+    S.bel_ball_vel[r] = (0.0, 0.0)
+    # full power straight ahead: eff = 100 * 0.027 * (1 - 0.25 * (0.5 - 0.385) / 0.7) = 2.589 m/cycle, ball at 3.089 m
+    is_pass, x, y, vx, vy = pass_message(task.params, Bel, r, 0, 100.0, 0.0)
+    assert is_pass and x == pytest.approx(0.5 + 2.589, abs=1e-3) and y == pytest.approx(0.0)
+    assert vx == pytest.approx(2.589 * 0.94, abs=1e-3)
+    # a touch that leaves the ball within kickable distance + 0.2 m (1.285 m) is not a pass
+    is_pass, *_ = pass_message(task.params, Bel, r, 0, 20.0, 0.0)
+    assert not is_pass
+
+
+@pytest.mark.parametrize("case", ["heard", "ball_near", "same_velocity", "old_message", "own_message"])
+def test_a_teammate_without_a_see_takes_an_announced_pass(case):
+    # 2 keepers: each hears its only teammate, so the draw cannot hide the message
+    task = Keepaway(2, 1, server=9, observation="noisy", seed=1)
+    S = task.state
+    P = 3
+    sender = 0
+    listener = sender if case == "own_message" else 1  # a keeper does not take its own announcement
+    r = 0 * P + listener
+    now = int(S.cycle[0])
+    S.said_cycle[0, sender] = now - 2 if case == "old_message" else now - 1
+    S.said_pass[0, sender] = 1
+    S.said_ball[0, sender] = (2.0, 1.0, 1.5, 0.3)
+    S.bel_pos[r, listener] = (-6.0, 0.0)
+    S.bel_ball_pos[r] = (-4.0, 0.0) if case == "ball_near" else (1.0, 1.0)
+    S.bel_ball_vel[r] = (1.4, 0.3) if case == "same_velocity" else (0.0, 0.0)
+    before = (S.bel_ball_pos[r].copy(), S.bel_ball_vel[r].copy())
+    core._hear_pass(task.config, S, _beliefs(S), 0, listener)
+    if case == "heard":
+        assert np.allclose(S.bel_ball_pos[r], (2.0, 1.0)) and np.allclose(S.bel_ball_vel[r], (1.5, 0.3))
+    else:
+        assert np.array_equal(S.bel_ball_pos[r], before[0]) and np.array_equal(S.bel_ball_vel[r], before[1])

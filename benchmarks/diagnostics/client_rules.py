@@ -1,40 +1,24 @@
-"""Diagnostic: what two rules of the UvA client that the model leaves out would change.
+"""Diagnostic: what a rule of the UvA client that the model leaves out would change.
 
 Not part of the model.  This builds a *scratch copy* of the installed
-``intertask`` package in a temporary directory, adds the chosen rules to it,
+``intertask`` package in a temporary directory, adds the chosen rule to it,
 and runs ``benchmarks/fidelity.py`` (3v2 20x20, noisy observation) on the copy.
 
-* ``pass-message``: teammates hear a pass.  Every keeper says something every
-  cycle (``KeepawayPlayer::shallISaySomething`` with ``hear_decay`` 1); when
-  its command is the last kick of a pass (the predicted ball ends more than
-  the kickable distance + 0.2 m from its predicted position,
-  ``makeSayMessage``) the message carries the ball after the kick.  The
-  server delivers it next cycle, and a listener hears one of its teammates'
-  messages in full, chosen at random (``AudioSenderPlayerv8::newCycle``,
-  ``hear_max`` 1), so here with probability 1 / (keepers - 1).  A listener
-  takes the heard ball (``WMBallInfo::process``,
-  ``processPerfectHearInfoBall``) when it has no see this cycle, its own
-  estimate of the ball's velocity differs by more than 0.3 m/cycle and the
-  ball is more than 3 m away.  Simplifications: the true ball after the kick
-  stands in for the sender's prediction of it (they differ by the kick and
-  movement noise), the message comes from the executed decision (in the
-  client it comes from the first decision of the cycle, which in an
-  asynchronous cycle B is the one made before the see), and the other ball
-  messages, which need a listener two cycles without the ball's change
-  information, are left out.
 * ``kick-fault``: the client sends nothing in the cycle after a kick the
   server did not perform (``ActHandler::sendCommands`` stops when
   ``WorldModel::isQueuedActionPerformed`` is false; rcssserver counts a
   kick only when the ball was kickable), and it does not add that kick to its
-  own prediction of the ball.
+  own prediction of the ball.  About 1.5 % of the keepers' kicks and 15 % of
+  the takers' fail in the noisy model (a kick decided on a predicted ball).
 
-    python benchmarks/diagnostics/client_rules.py --rules pass-message [--synch-modes async,synch] [--episodes 2000] [--workers 2]
-    python benchmarks/diagnostics/client_rules.py --rules pass-message,kick-fault --servers 19,9
+The teammates' pass messages were measured here first; they are now part of
+the model (``perception.py``, "Heard passes").
+
+    python benchmarks/diagnostics/client_rules.py --rules kick-fault [--synch-modes async,synch] [--episodes 2000] [--workers 2]
 
 The scratch copy has its own numba cache (keyed on its source), so the first
-run of each rule set compiles for a minute or two; the package itself is not
-touched.  A patch that no longer finds the code it expects stops with an
-error naming it.
+run compiles for a minute or two; the package itself is not touched.  A
+patch that no longer finds the code it expects stops with an error naming it.
 """
 
 from __future__ import annotations
@@ -48,7 +32,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-RULES = ("pass-message", "kick-fault")
+RULES = ("kick-fault",)
 HERE = Path(__file__).resolve().parent
 
 
@@ -72,9 +56,6 @@ def patch(pkg: Path, rules: tuple[str, ...]) -> None:
     c = core.read_text()
     w = "core.py"
     fields, inits = "", ""
-    if "pass-message" in rules:
-        fields += "    said_pass: np.ndarray  # (B,) keeper + 1 whose pass kick teammates hear next cycle; 0 = none\n"
-        inits += "        said_pass=np.zeros(B, dtype=np.int64),\n"
     if "kick-fault" in rules:
         fields += "    kick_failed: np.ndarray  # (B, P) the last command was a kick the server did not perform\n"
         inits += "        kick_failed=np.zeros((B, P), dtype=np.int64),\n"
@@ -93,22 +74,6 @@ def patch(pkg: Path, rules: tuple[str, ...]) -> None:
             "            if not kick(p, W, b, i, float(int(S.cmd_v1[b, i])), float(int(S.cmd_v2[b, i]))) and cfg.noisy:\n"
             "                S.kick_failed[b, i] = 1\n"
             "                S.last_kind[b, i] = 0  # not performed: not in the client's ball prediction\n")
-    if "pass-message" in rules:
-        execute = execute.replace("        elif kind == CMD_KICK:\n", "        elif kind == CMD_KICK:\n            if i < N:\n                kicker = i\n")
-        execute += ("    if cfg.noisy and kicker >= 0 and hypot(S.ball_pos[b, 0] - S.pos[b, kicker, 0], S.ball_pos[b, 1] - S.pos[b, kicker, 1]) > kick_dist(p) + 0.2:\n"
-                    "        S.said_pass[b] = kicker + 1\n")
-        c = _replace(c, "    for i in range(P):\n        kind = S.cmd_kind[b, i]\n", "    kicker = -1\n    for i in range(P):\n        kind = S.cmd_kind[b, i]\n", w)
-        c = _replace(c, "            predict_belief(k, cfg, E, Bel, b, i, fastest)\n",
-                     "            predict_belief(k, cfg, E, Bel, b, i, fastest)\n"
-                     "            if not see and i < cfg.n_keepers and S.said_pass[b] > 0 and S.said_pass[b] - 1 != i:\n"
-                     "                dv = hypot(Bel.ball_vel[r, 0] - S.ball_vel[b, 0], Bel.ball_vel[r, 1] - S.ball_vel[b, 1])\n"
-                     "                if dv > 0.3 and hypot(Bel.ball_pos[r, 0] - Bel.pos[r, i, 0], Bel.ball_pos[r, 1] - Bel.pos[r, i, 1]) > 3.0 and randint(S.rng, b, cfg.n_keepers - 1) == 0:\n"
-                     "                    Bel.ball_pos[r, 0] = S.ball_pos[b, 0]\n"
-                     "                    Bel.ball_pos[r, 1] = S.ball_pos[b, 1]\n"
-                     "                    Bel.ball_vel[r, 0] = S.ball_vel[b, 0]\n"
-                     "                    Bel.ball_vel[r, 1] = S.ball_vel[b, 1]\n", w)
-        c = _replace(c, "        S.cyc_cache[b, :, :] = NOT_COMPUTED\n    S.phase[b] = 0\n",
-                     "        S.cyc_cache[b, :, :] = NOT_COMPUTED\n    S.said_pass[b] = 0\n    S.phase[b] = 0\n", w)
     c = _replace(c, EXECUTE, execute, w)
     core.write_text(c)
 

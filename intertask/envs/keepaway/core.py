@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.perception import cycle_letter, fresh_see, late_see, predict_belief, see_update, senses_of
+from intertask.envs.keepaway.perception import cycle_letter, fresh_see, late_see, pass_message, predict_belief, see_update, senses_of, takes_heard_ball
 from intertask.envs.keepaway.players import (
     NOT_COMPUTED,
     fastest_opponent,
@@ -41,7 +41,7 @@ from intertask.envs.keepaway.players import (
     keeper_without_ball_command,
     taker_command,
 )
-from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_TURN, View, hypot, is_ang_in_interval, kick_dist, player_model, uva_dir
+from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, View, hypot, is_ang_in_interval, kick_dist, player_model, uva_dir
 from intertask.envs.keepaway.skills import turn_body_to_point
 from intertask.rng import randint, uniform
 from intertask.sim.geometry import DEG, normalize_angle
@@ -140,6 +140,9 @@ class KeepawayState(NamedTuple):
     last_kind: np.ndarray  # (B, P) the command each player executed last cycle
     last_v1: np.ndarray
     last_v2: np.ndarray
+    said_cycle: np.ndarray  # (B, N) noisy mode: the cycle of each keeper's last say message
+    said_pass: np.ndarray  # (B, N) 1 = that message announced a pass: the ball in said_ball
+    said_ball: np.ndarray  # (B, N, 4) x, y, vx, vy of the ball after the announced kick
     search: np.ndarray  # (B, P, 2) searchBall statics: time of the last search, turn sign
     zero_age: np.ndarray  # (B, P) zeros: the information ages of the full-state view
     kstage: np.ndarray  # (B, N) asynchronous noisy mode, cycle B: 0 = decide before the see, 2 = see to apply, 1 = done
@@ -191,6 +194,9 @@ def make_state(p: ServerParams, cfg: KeepawayConfig, n_worlds: int, seed: int, p
         last_kind=np.zeros((B, P), dtype=np.int64),
         last_v1=np.zeros((B, P)),
         last_v2=np.zeros((B, P)),
+        said_cycle=np.full((B, N), UNKNOWN_TIME, dtype=np.int64),
+        said_pass=np.zeros((B, N), dtype=np.int64),
+        said_ball=np.zeros((B, N, 4)),
         search=np.full((B, P, 2), -1000.0),
         zero_age=np.zeros((B, P), dtype=np.int64),
         kstage=np.ones((B, N), dtype=np.int64),
@@ -344,6 +350,8 @@ def _end_episode(p, cfg, S, b, taken):
     S.last_taken[b] = taken
     S.episodes[b] += 1
     for k in range(cfg.n_keepers):
+        S.said_pass[b, k] = 0  # the new episode's referee message resets what the players heard
+    for k in range(cfg.n_keepers):
         t_last = S.t_last_action[b, k]
         S.end_reward[b, k] = now - t_last if t_last != UNKNOWN_TIME else -1
         S.t_last_action[b, k] = UNKNOWN_TIME
@@ -398,8 +406,11 @@ def _begin_cycle(p, cfg, S, b):
             predict_belief(k, cfg, E, Bel, b, i, fastest)
             if see and i < cfg.n_keepers and _see_after_sense(cfg, E, b):
                 S.kstage[b, i] = 0  # this keeper decides once on the prediction, then on the see
+                _hear_pass(cfg, S, Bel, b, i)  # heard with the sense_body, before that see
             elif see:
                 see_update(k, cfg, E, Bel, b, i)
+            elif i < cfg.n_keepers:
+                _hear_pass(cfg, S, Bel, b, i)
             S.cyc_cache[r, :, :] = NOT_COMPUTED
     else:
         S.cyc_cache[b, :, :] = NOT_COMPUTED
@@ -427,12 +438,85 @@ def _set_cmd(S, b, i, kind, v1, v2):
 
 
 @kernel
+def _say(p, cfg, S, b, k, kind, v1, v2):
+    """Keeper k's say message of this cycle, made after its first decision of the cycle.
+
+    The benchmark players say something every cycle (``shallISaySomething``
+    with hear_decay 1), once: a second decision in the same cycle (before and
+    after a see) says nothing new.  Only a pass is kept -- the ball after the
+    kick, as the keeper predicts it -- because it is the only message a
+    teammate's world model takes (see ``_hear_pass``).  Noisy mode only.
+    """
+    now = S.cycle[b]
+    if not cfg.noisy or S.said_cycle[b, k] == now:
+        return
+    S.said_cycle[b, k] = now
+    S.said_pass[b, k] = 0
+    if kind != CMD_KICK:
+        return
+    r = b * (cfg.n_keepers + cfg.n_takers) + k
+    is_pass, x, y, vx, vy = pass_message(p, belief_view(S), r, k, v1, v2)
+    if is_pass:
+        S.said_pass[b, k] = 1
+        S.said_ball[b, k, 0] = x
+        S.said_ball[b, k, 1] = y
+        S.said_ball[b, k, 2] = vx
+        S.said_ball[b, k, 3] = vy
+
+
+@kernel
+def _hear_pass(cfg, S, Bel, b, i):
+    """Keeper i, with no see of this cycle yet, hears last cycle's messages of its teammates.
+
+    rcssserver delivers a player one teammate message a cycle in full
+    (hear_max 1), chosen at random among those said (``AudioSenderPlayerv8``),
+    and every teammate says one, so a given teammate is heard with
+    probability 1 / (keepers - 1).  UvA's ``WMBallInfo::process`` takes a
+    heard pass if the observer has no change information of the ball this
+    cycle, its estimate of the ball's velocity is more than 0.3 m/cycle off
+    and the ball is more than 3 m away; the estimate then becomes the
+    announced ball.  The random draw is made only when some teammate's pass
+    would be taken, so the rest of the run does not depend on it.
+    """
+    N = cfg.n_keepers
+    r = b * (N + cfg.n_takers) + i
+    then = S.cycle[b] - 1
+    wanted = False
+    for j in range(N):
+        if j != i and S.said_cycle[b, j] == then and S.said_pass[b, j] == 1 and takes_heard_ball(Bel, r, i, S.said_ball[b, j, 2], S.said_ball[b, j, 3]):
+            wanted = True
+    if not wanted:
+        return
+    h = randint(S.rng, b, N - 1)
+    j = h if h < i else h + 1  # the teammate whose message came through
+    if S.said_cycle[b, j] == then and S.said_pass[b, j] == 1 and takes_heard_ball(Bel, r, i, S.said_ball[b, j, 2], S.said_ball[b, j, 3]):
+        Bel.ball_pos[r, 0] = S.said_ball[b, j, 0]
+        Bel.ball_pos[r, 1] = S.said_ball[b, j, 1]
+        Bel.ball_vel[r, 0] = S.said_ball[b, j, 2]
+        Bel.ball_vel[r, 1] = S.said_ball[b, j, 3]
+
+
+@kernel
+def _keeper_with_ball_command(p, cfg, S, b, k, action):
+    V, vb = view_of(cfg, S, b, k)
+    return keeper_with_ball_command(player_model(p), V, vb, k, action, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.kidx[b], S.dk[b])
+
+
+@kernel
 def apply_keeper_action(p, cfg, S, b, k, action):
     """Record keeper ``k``'s ball action of this cycle and turn it into a command."""
     _record_action(S, b, k, action)
-    V, vb = view_of(cfg, S, b, k)
-    kind, v1, v2 = keeper_with_ball_command(player_model(p), V, vb, k, action, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.kidx[b], S.dk[b])
+    kind, v1, v2 = _keeper_with_ball_command(p, cfg, S, b, k, action)
+    _say(p, cfg, S, b, k, kind, v1, v2)
     _set_cmd(S, b, k, kind, v1, v2)
+
+
+@kernel
+def _record_pre_see_action(p, cfg, S, b, k, action):
+    """A decision before a see that arrives later in the cycle: recorded, and what the keeper says."""
+    _record_action(S, b, k, action)
+    kind, v1, v2 = _keeper_with_ball_command(p, cfg, S, b, k, action)
+    _say(p, cfg, S, b, k, kind, v1, v2)
 
 
 @kernel
@@ -476,13 +560,15 @@ def _decide_before_see(p, cfg, S, b, k):
     action are updated.  True when an external decision is needed."""
     now = S.cycle[b]
     if S.episode_start[b] == now:
+        _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)
         return False  # confidences were just reset: the player would only search
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
+        _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # it would intercept or get open: no pass to announce
         return False
     t_last = S.t_last_action[b, k]
     if t_last != UNKNOWN_TIME and t_last == now - 1 and S.last_action[b, k] > 0:
-        _record_action(S, b, k, S.last_action[b, k])  # follow-through
+        _record_pre_see_action(p, cfg, S, b, k, S.last_action[b, k])  # follow-through
         return False
     keeper_state_vars(V, vb, cfg.n_keepers, cfg.n_takers, S.obs[b], S.kidx[b], S.tidx[b], S.dk[b], S.dt[b])
     if S.policy[k] == POLICY_EXTERNAL:
@@ -490,7 +576,7 @@ def _decide_before_see(p, cfg, S, b, k):
         S.pre_see[b] = 1
         S.reward[b] = -1 if t_last == UNKNOWN_TIME else now - t_last
         return True
-    _record_action(S, b, k, _policy_action(cfg, S, b, k))
+    _record_pre_see_action(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
     return False
 
 
@@ -510,6 +596,7 @@ def _keeper_think(p, cfg, S, b, k):
         S.cyc_cache[b * P + k, :, :] = NOT_COMPUTED
         S.kstage[b, k] = 1
     if _searching(cfg, S, b, k):
+        _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)
         _search_ball(p, cfg, S, b, k)
         return False
     V, vb = view_of(cfg, S, b, k)
@@ -526,6 +613,7 @@ def _keeper_think(p, cfg, S, b, k):
         apply_keeper_action(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
         return False
     kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
+    _say(p, cfg, S, b, k, kind, v1, v2)
     _set_cmd(S, b, k, kind, v1, v2)
     return False
 
@@ -589,7 +677,7 @@ def advance(p, cfg, S, b, action, max_cycles):
         S.pending[b] = -1
         if S.pre_see[b]:
             S.pre_see[b] = 0
-            _record_action(S, b, k, action)  # its command would be replaced by the next decision's
+            _record_pre_see_action(p, cfg, S, b, k, action)  # its command would be replaced by the next decision's
         else:
             apply_keeper_action(p, cfg, S, b, k, action)
     start = S.cycle[b]

@@ -35,11 +35,23 @@ normal high``):
   the new episode's first cycle has no see, every player searches for the ball
   that cycle (``searchBall``).
 
-Heard messages are left out: with 360-degree vision they never change a
-confidence, teammates' positions are never used because of a sender-number
-bug in the client, and the one case where the ball message matters (the
-no-see cycle right after a pass) is rare.  Rows of the belief arrays are
-``b * P + i`` for observer ``i`` of world ``b``.
+* **Heard passes.**  Every keeper says something every cycle; when its
+  command sends the ball away (the predicted ball ends more than the kickable
+  distance + 0.2 m from it) the message carries the ball after the kick
+  (:func:`pass_message`).  Next cycle a teammate hears one teammate's message
+  in full, chosen at random by the server, and takes the announced ball when
+  it has no see yet, its own estimate of the ball's velocity is more than
+  0.3 m/cycle off and the ball is more than 3 m away
+  (:func:`takes_heard_ball`; the bookkeeping is ``core._say`` /
+  ``core._hear_pass``).  This is the one message that moves an estimate:
+  with 360-degree vision a heard opponent or ball is never fresher than the
+  listener's own picture otherwise (UvA ``WMBallInfo::process`` wants the
+  ball's change information two cycles old, which 360-degree vision within
+  20 m never leaves it), and teammates' positions are never used because of
+  a sender-number bug in the client.  The takers' messages, which the
+  keepers ignore and which never announce a pass, are left out.
+
+Rows of the belief arrays are ``b * P + i`` for observer ``i`` of world ``b``.
 """
 
 from __future__ import annotations
@@ -155,6 +167,55 @@ def _closest_in(Bel, r, lo, hi, x, y):
 
 
 @kernel
+def ball_after_kick(p, mx, my, body, bx, by, bvx, bvy, power, direction):
+    """predictBallInfoAfterCommand for a kick: the ball one cycle later, without the server's noise.
+
+    ``power`` and ``direction`` are the kick as commanded; the client prints
+    them with %d, so they are truncated here as the server will read them.
+    """
+    rate = kick_power_rate(p, mx, my, body, bx, by)
+    a = normalize_angle(float(int(direction)) + body) * DEG
+    pw = float(int(power))
+    nvx = bvx + rate * pw * math.cos(a)
+    nvy = bvy + rate * pw * math.sin(a)
+    ns = hypot(nvx, nvy)
+    if ns > p.ball_speed_max:
+        nvx *= p.ball_speed_max / ns
+        nvy *= p.ball_speed_max / ns
+    return bx + nvx, by + nvy, nvx * p.ball_decay, nvy * p.ball_decay
+
+
+PASS_MESSAGE_MARGIN = 0.2  # m beyond the kickable distance: makeSayMessage's test for "the ball leaves me"
+HEARD_BALL_MIN_DV = 0.3  # m/cycle: WMBallInfo::process takes a heard ball only if its velocity differs this much
+HEARD_BALL_MIN_DIST = 3.0  # m: ... and the ball is farther than this (the visible distance, hard-coded)
+
+
+@kernel
+def pass_message(p, Bel, r, i, power, direction):
+    """The ball a keeper announces with a kick (``makeSayMessage``), or nothing.
+
+    The client says the ball after its kick only when the kick sends the ball
+    away: the predicted ball ends more than the kickable distance + 0.2 m from
+    the player's own predicted position (it coasts one cycle).  Returns
+    (is_pass, x, y, vx, vy) from observer row ``r``'s estimate.
+    """
+    mx = Bel.pos[r, i, 0]
+    my = Bel.pos[r, i, 1]
+    nbx, nby, nvx, nvy = ball_after_kick(p, mx, my, Bel.body[r, i], Bel.ball_pos[r, 0], Bel.ball_pos[r, 1], Bel.ball_vel[r, 0], Bel.ball_vel[r, 1], power, direction)
+    ax = mx + Bel.vel[r, i, 0]
+    ay = my + Bel.vel[r, i, 1]
+    return hypot(nbx - ax, nby - ay) > kick_dist(p) + PASS_MESSAGE_MARGIN, nbx, nby, nvx, nvy
+
+
+@kernel
+def takes_heard_ball(Bel, r, i, vx, vy):
+    """WMBallInfo::process for a pass message (cycleno 0) heard by an observer without a see this cycle."""
+    if hypot(Bel.ball_vel[r, 0] - vx, Bel.ball_vel[r, 1] - vy) <= HEARD_BALL_MIN_DV:
+        return False
+    return hypot(Bel.ball_pos[r, 0] - Bel.pos[r, i, 0], Bel.ball_pos[r, 1] - Bel.pos[r, i, 1]) > HEARD_BALL_MIN_DIST
+
+
+@kernel
 def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
     """UvA's sense update for observer ``i``: roll every estimate on by one cycle."""
     N = cfg.n_keepers
@@ -179,19 +240,7 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
     mx = Bel.pos[r, i, 0]
     my = Bel.pos[r, i, 1]
     if S.last_kind[b, i] == CMD_KICK and hypot(bx - mx, by - my) < kmax:
-        rate = kick_power_rate(p, mx, my, Bel.body[r, i], bx, by)
-        a = normalize_angle(float(int(S.last_v2[b, i])) + Bel.body[r, i]) * DEG
-        pw = float(int(S.last_v1[b, i]))
-        nvx = bvx + rate * pw * math.cos(a)
-        nvy = bvy + rate * pw * math.sin(a)
-        ns = hypot(nvx, nvy)
-        if ns > p.ball_speed_max:
-            nvx *= p.ball_speed_max / ns
-            nvy *= p.ball_speed_max / ns
-        nbx = bx + nvx
-        nby = by + nvy
-        nvx *= p.ball_decay
-        nvy *= p.ball_decay
+        nbx, nby, nvx, nvy = ball_after_kick(p, mx, my, Bel.body[r, i], bx, by, bvx, bvy, S.last_v1[b, i], S.last_v2[b, i])
     else:
         nbx = bx + bvx
         nby = by + bvy
