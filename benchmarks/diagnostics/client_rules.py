@@ -24,23 +24,17 @@ patch that no longer finds the code it expects stops with an error naming it.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import os
-import shutil
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from scratch_copy import replace, run_fidelity  # noqa: E402
+
 RULES = ("kick-fault",)
-HERE = Path(__file__).resolve().parent
 
 
 def _replace(text: str, old: str, new: str, where: str, count: int = 1) -> str:
-    found = text.count(old)
-    if found != count:
-        raise SystemExit(f"client_rules: expected {count} occurrence(s) of {old.strip()!r} in {where}, found {found}; the package changed, update this diagnostic")
-    return text.replace(old, new)
+    return replace(text, old, new, where, "client_rules", count)
 
 
 EXECUTE = """        elif kind == CMD_KICK:
@@ -92,25 +86,7 @@ def main() -> int:
     unknown = [x for x in rules if x not in RULES]
     if unknown or not rules:
         ap.error(f"--rules: unknown rule(s) {unknown}; choose from {', '.join(RULES)}")
-    spec = importlib.util.find_spec("intertask")
-    if spec is None or spec.origin is None:
-        raise SystemExit("client_rules: the intertask package is not installed")
-    src = Path(spec.origin).parent
-    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="intertask-client-rules-"))
-    dst = root / "intertask"
-    if dst.exists():
-        shutil.rmtree(dst)
-    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
-    patch(dst, tuple(rules))
-    print(f"DIAGNOSTIC (not the model): UvA client rules added: {', '.join(rules)}; scratch copy {dst}", flush=True)
-    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    cmd = [sys.executable, str(HERE.parent / "fidelity.py"), "--episodes", str(args.episodes), "--observations", "noisy",
-           "--synch-modes", args.synch_modes, "--servers", args.servers, "--workers", str(args.workers), "--seed", str(args.seed)]
-    try:
-        return subprocess.call(cmd, env=env)
-    finally:
-        if not args.keep:
-            shutil.rmtree(root, ignore_errors=True)
+    return run_fidelity("client-rules", lambda pkg: patch(pkg, tuple(rules)), f"UvA client rules added: {', '.join(rules)}", episodes=args.episodes, workers=args.workers, seed=args.seed, servers=args.servers, synch_modes=args.synch_modes, keep=args.keep)
 
 
 if __name__ == "__main__":

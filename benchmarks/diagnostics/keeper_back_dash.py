@@ -30,23 +30,17 @@ error naming it.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import os
-import shutil
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from scratch_copy import replace, run_fidelity  # noqa: E402
+
 TAGS = {"intercept": 1.0, "close": 2.0, "getopen": 3.0, "collide": 4.0}
-HERE = Path(__file__).resolve().parent
 
 
 def _replace(text: str, old: str, new: str, where: str, count: int = 1) -> str:
-    found = text.count(old)
-    if found != count:
-        raise SystemExit(f"keeper_back_dash: expected {count} occurrence(s) of {old.strip()!r} in {where}, found {found}; the package changed, update this diagnostic")
-    return text.replace(old, new)
+    return replace(text, old, new, where, "keeper_back_dash", count)
 
 
 def patch(pkg: Path, tags: tuple[float, ...]) -> None:
@@ -104,25 +98,8 @@ def main() -> int:
     unknown = [x for x in paths if x not in TAGS]
     if unknown or not paths:
         ap.error(f"--paths: unknown path(s) {unknown}; choose from {', '.join(TAGS)}")
-    spec = importlib.util.find_spec("intertask")
-    if spec is None or spec.origin is None:
-        raise SystemExit("keeper_back_dash: the intertask package is not installed")
-    src = Path(spec.origin).parent
-    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="intertask-back-dash-"))
-    dst = root / "intertask"
-    if dst.exists():
-        shutil.rmtree(dst)
-    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
-    patch(dst, tuple(sorted(TAGS[x] for x in paths)))
-    print(f"DIAGNOSTIC (not the model): keepers' negative dashes from {', '.join(paths)} push backwards; scratch copy {dst}", flush=True)
-    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    cmd = [sys.executable, str(HERE.parent / "fidelity.py"), "--episodes", str(args.episodes), "--observations", "noisy",
-           "--synch-modes", "async", "--servers", "19", "--workers", str(args.workers), "--seed", str(args.seed)]
-    try:
-        return subprocess.call(cmd, env=env)
-    finally:
-        if not args.keep:
-            shutil.rmtree(root, ignore_errors=True)
+    tags = tuple(sorted(TAGS[x] for x in paths))
+    return run_fidelity("back-dash", lambda pkg: patch(pkg, tags), f"keepers' negative dashes from {', '.join(paths)} push backwards", episodes=args.episodes, workers=args.workers, seed=args.seed, keep=args.keep)
 
 
 if __name__ == "__main__":
