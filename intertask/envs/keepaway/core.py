@@ -473,9 +473,10 @@ def _hear_pass(cfg, S, Bel, b, i):
     and every teammate says one, so a given teammate is heard with
     probability 1 / (keepers - 1).  UvA's ``WMBallInfo::process`` takes a
     heard pass if the observer has no change information of the ball this
-    cycle, its estimate of the ball's velocity is more than 0.3 m/cycle off
-    and the ball is more than 3 m away; the estimate then becomes the
-    announced ball.  The random draw is made only when some teammate's pass
+    cycle (here: no see yet; a see that loses that information beyond 20 m
+    is not counted), its estimate of the ball's velocity is more than
+    0.3 m/cycle off and the ball is more than 3 m away; the estimate then
+    becomes the announced ball.  The random draw is made only when some teammate's pass
     would be taken, so the rest of the run does not depend on it.
     """
     N = cfg.n_keepers

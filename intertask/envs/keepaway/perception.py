@@ -63,7 +63,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.predict import CMD_KICK, CMD_TURN, hypot, kick_dist, kick_power_rate, uva_dir
+from intertask.envs.keepaway.predict import CMD_KICK, CMD_TURN, ball_after_kick, hypot, kick_dist, uva_dir
 from intertask.rng import uniform01
 from intertask.sim.geometry import DEG, RAD, normalize_angle
 
@@ -164,25 +164,6 @@ def _closest_in(Bel, r, lo, hi, x, y):
             dmin = d
             best = o
     return best, dmin
-
-
-@kernel
-def ball_after_kick(p, mx, my, body, bx, by, bvx, bvy, power, direction):
-    """predictBallInfoAfterCommand for a kick: the ball one cycle later, without the server's noise.
-
-    ``power`` and ``direction`` are the kick as commanded; the client prints
-    them with %d, so they are truncated here as the server will read them.
-    """
-    rate = kick_power_rate(p, mx, my, body, bx, by)
-    a = normalize_angle(float(int(direction)) + body) * DEG
-    pw = float(int(power))
-    nvx = bvx + rate * pw * math.cos(a)
-    nvy = bvy + rate * pw * math.sin(a)
-    ns = hypot(nvx, nvy)
-    if ns > p.ball_speed_max:
-        nvx *= p.ball_speed_max / ns
-        nvy *= p.ball_speed_max / ns
-    return bx + nvx, by + nvy, nvx * p.ball_decay, nvy * p.ball_decay
 
 
 PASS_MESSAGE_MARGIN = 0.2  # m beyond the kickable distance: makeSayMessage's test for "the ball leaves me"

@@ -193,6 +193,12 @@ def state_after_dash(p, power, px, py, vx, vy, dir_deg):
     a = dir_deg * DEG
     vx += acc * math.cos(a)
     vy += acc * math.sin(a)
+    return _cap_move_decay(p, px, py, vx, vy)
+
+
+@njit(cache=True, inline="always")
+def _cap_move_decay(p, px, py, vx, vy):
+    """The rest of a predicted cycle: speed cap, move, decay."""
     s = hypot(vx, vy)
     if s > p.player_speed_max:
         vx *= p.player_speed_max / s
@@ -214,13 +220,7 @@ def _state_after_no_dash(p, px, py, vx, vy, body):
     """
     if vx == 0.0 or vy == 0.0:
         return state_after_dash(p, 0.0, px, py, vx, vy, body)
-    s = hypot(vx, vy)
-    if s > p.player_speed_max:
-        vx *= p.player_speed_max / s
-        vy *= p.player_speed_max / s
-    px += vx
-    py += vy
-    return px, py, vx * p.player_decay, vy * p.player_decay
+    return _cap_move_decay(p, px, py, vx, vy)
 
 
 @kernel
@@ -486,6 +486,25 @@ def kick_power_rate(p, px, py, body, bx, by):
     dir_diff = abs(normalize_angle(uva_dir(dx, dy) - body))
     d = hypot(dx, dy) - p.player_size - p.ball_size
     return p.kick_power_rate * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * d / p.kickable_margin)
+
+
+@kernel
+def ball_after_kick(p, mx, my, body, bx, by, bvx, bvy, power, direction):
+    """predictBallInfoAfterCommand for a kick: the ball one cycle later, without the server's noise.
+
+    ``power`` and ``direction`` are the kick as commanded; the client prints
+    them with %d, so they are truncated here as the server will read them.
+    """
+    rate = kick_power_rate(p, mx, my, body, bx, by)
+    a = normalize_angle(float(int(direction)) + body) * DEG
+    pw = float(int(power))
+    nvx = bvx + rate * pw * math.cos(a)
+    nvy = bvy + rate * pw * math.sin(a)
+    ns = hypot(nvx, nvy)
+    if ns > p.ball_speed_max:
+        nvx *= p.ball_speed_max / ns
+        nvy *= p.ball_speed_max / ns
+    return bx + nvx, by + nvy, nvx * p.ball_decay, nvy * p.ball_decay
 
 
 @njit(cache=True, inline="always")

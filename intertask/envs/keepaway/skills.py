@@ -31,6 +31,7 @@ from intertask.envs.keepaway.predict import (
     WHEN_TO_TURN,
     angle_for_turn,
     asin_deg,
+    ball_after_kick,
     ball_pred,
     coast,
     command_to_move_to_pos,
@@ -193,19 +194,11 @@ def freeze_ball(p, V, vb, me):
     if power > p.maxpower:
         power = p.maxpower
     kdir = normalize_angle(uva_dir(bvx, bvy) + 180.0 - body)
-    # predictBallInfoAfterCommand sends whole numbers
-    ip = float(int(power))
-    a = normalize_angle(float(int(kdir)) + body) * DEG
-    nvx = bvx + rate * ip * math.cos(a)
-    nvy = bvy + rate * ip * math.sin(a)
-    ns = hypot(nvx, nvy)
-    if ns > p.ball_speed_max:
-        nvx *= p.ball_speed_max / ns
-        nvy *= p.ball_speed_max / ns
+    nbx, nby, _, _ = ball_after_kick(p, px, py, body, bx, by, bvx, bvy, power, kdir)
     qx = px + V.vel[vb, me, 0]
     qy = py + V.vel[vb, me, 1]
     kmax = kick_dist(p)
-    if hypot(bx + nvx - qx, by + nvy - qy) < 0.8 * kmax:
+    if hypot(nbx - qx, nby - qy) < 0.8 * kmax:
         return CMD_KICK, power, kdir
     d = min(0.7 * kmax, hypot(bx - qx, by - qy) - 0.1)
     a = uva_dir(bx - qx, by - qy) * DEG
