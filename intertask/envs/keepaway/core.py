@@ -351,7 +351,6 @@ def _end_episode(p, cfg, S, b, taken):
     S.episodes[b] += 1
     for k in range(cfg.n_keepers):
         S.said_pass[b, k] = 0  # the new episode's referee message resets what the players heard
-    for k in range(cfg.n_keepers):
         t_last = S.t_last_action[b, k]
         S.end_reward[b, k] = now - t_last if t_last != UNKNOWN_TIME else -1
         S.t_last_action[b, k] = UNKNOWN_TIME
@@ -446,6 +445,9 @@ def _say(p, cfg, S, b, k, kind, v1, v2):
     after a see) says nothing new.  Only a pass is kept -- the ball after the
     kick, as the keeper predicts it -- because it is the only message a
     teammate's world model takes (see ``_hear_pass``).  Noisy mode only.
+    Called by the ball decisions (the only ones that kick) and, to mark the
+    cycle as said, by a decision before a see that did not kick; a keeper
+    that does not say in a cycle is not heard the next.
     """
     now = S.cycle[b]
     if not cfg.noisy or S.said_cycle[b, k] == now:
@@ -454,8 +456,8 @@ def _say(p, cfg, S, b, k, kind, v1, v2):
     S.said_pass[b, k] = 0
     if kind != CMD_KICK:
         return
-    r = b * (cfg.n_keepers + cfg.n_takers) + k
-    is_pass, x, y, vx, vy = pass_message(p, belief_view(S), r, k, v1, v2)
+    V, r = view_of(cfg, S, b, k)
+    is_pass, x, y, vx, vy = pass_message(p, V, r, k, v1, v2)
     if is_pass:
         S.said_pass[b, k] = 1
         S.said_ball[b, k, 0] = x
@@ -482,15 +484,15 @@ def _hear_pass(cfg, S, Bel, b, i):
     N = cfg.n_keepers
     r = b * (N + cfg.n_takers) + i
     then = S.cycle[b] - 1
-    wanted = False
+    wanted = 0  # bit j: teammate j's pass of last cycle would be taken
     for j in range(N):
         if j != i and S.said_cycle[b, j] == then and S.said_pass[b, j] == 1 and takes_heard_ball(Bel, r, i, S.said_ball[b, j, 2], S.said_ball[b, j, 3]):
-            wanted = True
-    if not wanted:
+            wanted |= 1 << j
+    if wanted == 0:
         return
     h = randint(S.rng, b, N - 1)
     j = h if h < i else h + 1  # the teammate whose message came through
-    if S.said_cycle[b, j] == then and S.said_pass[b, j] == 1 and takes_heard_ball(Bel, r, i, S.said_ball[b, j, 2], S.said_ball[b, j, 3]):
+    if (wanted >> j) & 1:
         Bel.ball_pos[r, 0] = S.said_ball[b, j, 0]
         Bel.ball_pos[r, 1] = S.said_ball[b, j, 1]
         Bel.ball_vel[r, 0] = S.said_ball[b, j, 2]
@@ -498,26 +500,24 @@ def _hear_pass(cfg, S, Bel, b, i):
 
 
 @kernel
-def _keeper_with_ball_command(p, cfg, S, b, k, action):
+def _ball_action_command(p, cfg, S, b, k, action):
+    """Record keeper ``k``'s ball action, work out its command and say it; returns the command.
+
+    Alone, for a decision before a see that arrives later in the cycle (its
+    command is never sent); :func:`apply_keeper_action` also sends it.
+    """
+    _record_action(S, b, k, action)
     V, vb = view_of(cfg, S, b, k)
-    return keeper_with_ball_command(player_model(p), V, vb, k, action, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.kidx[b], S.dk[b])
+    kind, v1, v2 = keeper_with_ball_command(player_model(p), V, vb, k, action, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.kidx[b], S.dk[b])
+    _say(p, cfg, S, b, k, kind, v1, v2)
+    return kind, v1, v2
 
 
 @kernel
 def apply_keeper_action(p, cfg, S, b, k, action):
     """Record keeper ``k``'s ball action of this cycle and turn it into a command."""
-    _record_action(S, b, k, action)
-    kind, v1, v2 = _keeper_with_ball_command(p, cfg, S, b, k, action)
-    _say(p, cfg, S, b, k, kind, v1, v2)
+    kind, v1, v2 = _ball_action_command(p, cfg, S, b, k, action)
     _set_cmd(S, b, k, kind, v1, v2)
-
-
-@kernel
-def _record_pre_see_action(p, cfg, S, b, k, action):
-    """A decision before a see that arrives later in the cycle: recorded, and what the keeper says."""
-    _record_action(S, b, k, action)
-    kind, v1, v2 = _keeper_with_ball_command(p, cfg, S, b, k, action)
-    _say(p, cfg, S, b, k, kind, v1, v2)
 
 
 @kernel
@@ -569,7 +569,7 @@ def _decide_before_see(p, cfg, S, b, k):
         return False
     t_last = S.t_last_action[b, k]
     if t_last != UNKNOWN_TIME and t_last == now - 1 and S.last_action[b, k] > 0:
-        _record_pre_see_action(p, cfg, S, b, k, S.last_action[b, k])  # follow-through
+        _ball_action_command(p, cfg, S, b, k, S.last_action[b, k])  # follow-through
         return False
     keeper_state_vars(V, vb, cfg.n_keepers, cfg.n_takers, S.obs[b], S.kidx[b], S.tidx[b], S.dk[b], S.dt[b])
     if S.policy[k] == POLICY_EXTERNAL:
@@ -577,7 +577,7 @@ def _decide_before_see(p, cfg, S, b, k):
         S.pre_see[b] = 1
         S.reward[b] = -1 if t_last == UNKNOWN_TIME else now - t_last
         return True
-    _record_pre_see_action(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
+    _ball_action_command(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
     return False
 
 
@@ -597,7 +597,6 @@ def _keeper_think(p, cfg, S, b, k):
         S.cyc_cache[b * P + k, :, :] = NOT_COMPUTED
         S.kstage[b, k] = 1
     if _searching(cfg, S, b, k):
-        _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)
         _search_ball(p, cfg, S, b, k)
         return False
     V, vb = view_of(cfg, S, b, k)
@@ -614,7 +613,6 @@ def _keeper_think(p, cfg, S, b, k):
         apply_keeper_action(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
         return False
     kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
-    _say(p, cfg, S, b, k, kind, v1, v2)
     _set_cmd(S, b, k, kind, v1, v2)
     return False
 
@@ -678,7 +676,7 @@ def advance(p, cfg, S, b, action, max_cycles):
         S.pending[b] = -1
         if S.pre_see[b]:
             S.pre_see[b] = 0
-            _record_pre_see_action(p, cfg, S, b, k, action)  # its command would be replaced by the next decision's
+            _ball_action_command(p, cfg, S, b, k, action)  # its command would be replaced by the next decision's
         else:
             apply_keeper_action(p, cfg, S, b, k, action)
     start = S.cycle[b]
