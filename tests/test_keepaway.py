@@ -432,3 +432,34 @@ def test_a_teammate_without_a_see_takes_an_announced_pass(case):
         assert np.allclose(S.bel_ball_pos[r], (2.0, 1.0)) and np.allclose(S.bel_ball_vel[r], (1.5, 0.3))
     else:
         assert np.array_equal(S.bel_ball_pos[r], before[0]) and np.array_equal(S.bel_ball_vel[r], before[1])
+
+
+def test_a_see_after_the_think_brings_a_decision_whose_command_is_not_sent():
+    """Synchronous noisy runs: a phase-1 keeper's see of cycle B arrives after B's think; the
+    UvA client decides on it (an SMDP step, reward 0 after B's own decision) but cannot send
+    it, and a pass chosen there is followed through in the next cycle without asking."""
+    task = Keepaway(3, 2, server=19, policy="external", seed=2, observation="noisy", synch_mode=True)
+    S = task.state
+    S.see_phase[0, :] = 1  # every player in phase 1: sees in A, and B's see only after B's think
+    rng = np.random.default_rng(1)
+    late, followed, held = [], 0, 0
+    asked = set()  # (keeper, cycle) of every decision asked for
+    ev = task.next_event()
+    while len(late) < 150:
+        if isinstance(ev, Decision):
+            asked.add((ev.keeper, ev.cycle))
+            action = int(rng.integers(3))
+            if S.pre_see[0]:
+                assert core.cycle_letter(S, 0) == 1  # only in cycle B
+                assert ev.reward >= 0
+                late.append((ev.keeper, ev.cycle, action))
+            ev = task.next_event(action=action)
+        else:
+            ev = task.next_event()
+    for k, cycle, action in late[:-1]:
+        if action > 0:
+            followed += 1
+            assert (k, cycle + 1) not in asked  # the next cycle follows this pass through
+        else:
+            held += (k, cycle + 1) in asked
+    assert followed > 20 and held > 0

@@ -116,7 +116,7 @@ class KeepawayState(NamedTuple):
     episodes: np.ndarray  # (B,) episodes finished
     stuck: np.ndarray  # (B, 3): anchor x, anchor y, count
     # progress through a cycle
-    phase: np.ndarray  # (B,) next keeper to think; -1 = cycle not begun
+    phase: np.ndarray  # (B,) stage of the cycle: -1 not begun, k < N keeper k thinks, N takers, N + 1 + k keeper k's decision after the think
     pending: np.ndarray  # (B,) keeper awaiting an external action, -1 = none
     # outputs of the SMDP interface
     obs: np.ndarray  # (B, n_vars) state variables of the pending decision
@@ -446,8 +446,9 @@ def _say(p, cfg, S, b, k, kind, v1, v2):
     kick, as the keeper predicts it -- because it is the only message a
     teammate's world model takes (see ``_hear_pass``).  Noisy mode only.
     Called by the ball decisions (the only ones that kick) and, to mark the
-    cycle as said, by a decision before a see that did not kick; a keeper
-    that does not say in a cycle is not heard the next.
+    cycle as said, by a decision before a see that did not kick and by a
+    decision after the think; a keeper that does not say in a cycle is not
+    heard the next.
     """
     now = S.cycle[b]
     if not cfg.noisy or S.said_cycle[b, k] == now:
@@ -559,10 +560,30 @@ def _decide_before_see(p, cfg, S, b, k):
     the cycle (asynchronous runs, cycle B).  Its command is replaced by the next decision's, but
     it is a real SMDP step: the learner is asked, and the follow-through and the time of the last
     action are updated.  True when an external decision is needed."""
-    now = S.cycle[b]
-    if S.episode_start[b] == now:
+    if S.episode_start[b] == S.cycle[b]:
         _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)
         return False  # confidences were just reset: the player would only search
+    return _decide_unsent(p, cfg, S, b, k)
+
+
+@kernel
+def _decide_after_think(p, cfg, S, b, k):
+    """The decision a keeper makes on a see that reached it after the cycle's think
+    (synchronous runs, phase 1, cycle B; see ``perception.late_see``).
+
+    The UvA client decides on every new see (``KeepawayPlayer::mainLoop``), but it has sent this
+    cycle's commands with its ``(done)`` and sends at most one set a cycle, so the command is
+    never sent; like the decision before a see it is a real SMDP step, and a pass chosen here is
+    what the next cycle's decision follows through.  It says nothing either: the keeper said its
+    message with the think's decision.  True when an external decision is needed."""
+    _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # marks this cycle's message, if the think's decision did not
+    return _decide_unsent(p, cfg, S, b, k)
+
+
+@kernel
+def _decide_unsent(p, cfg, S, b, k):
+    """keeperWithBall for a decision whose command is never sent (see the two callers)."""
+    now = S.cycle[b]
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
         _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # it would intercept or get open: no pass to announce
@@ -618,12 +639,11 @@ def _keeper_think(p, cfg, S, b, k):
 
 
 @kernel
-def _finish_cycle(p, cfg, S, b):
-    """Takers think, commands run, the world moves, the referee judges. True at an episode end."""
+def _takers_think(p, cfg, S, b):
+    """Takers think; then the sees that arrive after this cycle's think are taken in."""
     N = cfg.n_keepers
     P = N + cfg.n_takers
     now = S.cycle[b]
-    W = world_of(S)
     for i in range(N, P):
         if _searching(cfg, S, b, i):
             _search_ball(p, cfg, S, b, i)
@@ -638,6 +658,14 @@ def _finish_cycle(p, cfg, S, b):
             if late_see(E, b, i):
                 see_update(player_model(p), cfg, E, Bel, b, i)
                 S.cyc_cache[b * P + i, :, :] = NOT_COMPUTED  # answers of the estimate before this see
+    S.phase[b] = N + 1
+
+
+@kernel
+def _finish_cycle(p, cfg, S, b):
+    """Commands run, the world moves, the referee judges. True at an episode end."""
+    P = cfg.n_keepers + cfg.n_takers
+    W = world_of(S)
     for i in range(P):
         kind = S.cmd_kind[b, i]
         S.last_kind[b, i] = kind
@@ -687,6 +715,13 @@ def advance(p, cfg, S, b, action, max_cycles):
             k = S.phase[b]
             S.phase[b] = k + 1
             if _keeper_think(p, cfg, S, b, k):
+                return EV_DECISION
+        if S.phase[b] == N:
+            _takers_think(p, cfg, S, b)
+        while S.phase[b] <= 2 * N:  # phase N + 1 + k: keeper k's decision on a see after the think
+            k = S.phase[b] - N - 1
+            S.phase[b] += 1
+            if cfg.noisy and cfg.synch_mode and late_see(senses_of(S), b, k) and _decide_after_think(p, cfg, S, b, k):
                 return EV_DECISION
         if _finish_cycle(p, cfg, S, b):
             return EV_EPISODE_END

@@ -15,7 +15,10 @@ it, so most steps last 1 to 3 cycles and a pass up to about 20.  A step can
 also last 0 cycles: in asynchronous noisy runs (the default) a keeper
 decides twice in the cycle whose see arrives 50 ms late, first on its
 prediction and then on the see, as the benchmark players do; only the second
-decision's command is sent (``info["pre_see"]`` marks the first).
+decision's command is sent (``info["pre_see"]`` marks the first).  In
+synchronous noisy runs a keeper whose see arrives after the cycle's think
+decides on it once more, after the command it sent; that decision's command
+is never sent either, and ``info["pre_see"]`` marks it too.
 
 ```python
 import gymnasium as gym
@@ -104,7 +107,8 @@ observation is; -1 at an episode's end), ``acted`` (the keeper whose action
 this step applied), ``cycles`` (= the reward), ``elapsed_s`` (the step's
 simulated seconds), ``cycle`` (the world's clock), ``episode_cycles``
 (cycles since the episode started), ``smdp_reward``, ``pre_see`` (the
-pending decision is the first of two in its cycle).  At an episode's end
+pending decision's command is never sent: the first of two decisions in an
+asynchronous cycle, or one on a see after the think in a synchronous run).  At an episode's end
 also ``duration`` (cycles), ``ended`` (``"out"``, ``"taken"`` or
 ``"limit"``) and ``keeper_rewards`` (N,).  ``reset`` gives ``keeper``,
 ``cycle``, ``episode_cycles``, ``lead_in``, ``smdp_reward`` (-1),

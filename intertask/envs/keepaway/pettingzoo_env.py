@@ -51,7 +51,10 @@ episode (it has no previous decision; it holds the cycles since the episode
 began), and a keeper that never decided in an episode has nothing to update
 at its end.  In asynchronous noisy runs a keeper decides twice in the cycle
 whose see arrives late (``info["pre_see"]`` marks the first decision, whose
-command is never sent); the second turn then carries reward 0.  One caveat: the first transition of an episode also counts the
+command is never sent); the second turn then carries reward 0.  In
+synchronous noisy runs a keeper also decides on a see that arrives after the
+cycle's think, with a command that is never sent (also marked
+``info["pre_see"]``).  One caveat: the first transition of an episode also counts the
 lead-in cycles, which no action influenced (``info["lead_in"]`` at reset).
 With discounting per cycle, apply ``gamma ** reward``.  The native
 :meth:`Keepaway.next_event` reward differs slightly: it counts from the
