@@ -82,6 +82,9 @@ def test_see_phase_random_row_is_the_models_own_synchronous_run():
     assert np.array_equal(durations, r.durations)
     forced, _ = mod.play("1", "hand", 19, 0, 0, [6])
     assert not np.array_equal(forced, durations)  # putting every player in phase 1 changes the run
+    per_player, _ = mod.play("11111", "hand", 19, 0, 0, [6])
+    assert np.array_equal(per_player, forced)  # one digit per player, the same phases
+    assert mod._per_player("34444") and not mod._per_player("3444") and not mod._per_player("35444")
 
 
 def _load_client_rules():
