@@ -5,8 +5,7 @@ string replacement; if the skill code it targets changes, the diagnostic
 must fail loudly rather than measure something else.  This checks the patch
 against the current source (without compiling the copy).  ``see_phase.py``
 plays the model's own worlds with the players' see phases overridden; its
-"random" row must be exactly the model's synchronous run.  ``client_rules.py``
-patches a scratch copy like the first; its patches must fit too.
+"random" row must be exactly the model's synchronous run.
 """
 
 import ast
@@ -87,27 +86,14 @@ def test_see_phase_random_row_is_the_models_own_synchronous_run():
     assert mod._per_player("34444") and not mod._per_player("3444") and not mod._per_player("35444")
 
 
-def _load_client_rules():
-    spec = importlib.util.spec_from_file_location("client_rules", ROOT / "benchmarks" / "diagnostics" / "client_rules.py")
+def test_phase_assignments_plays_each_world_with_its_own_phases():
+    spec = importlib.util.spec_from_file_location("phase_assignments", ROOT / "benchmarks" / "diagnostics" / "phase_assignments.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return mod
+    a, b = mod.play("hand", 19, 0, 0, 4), mod.play("hand", 19, 0, 1, 4)
+    from intertask.envs.keepaway.env import Keepaway
 
-
-def test_client_rules_patch_applies(scratch):
-    _, pkg = scratch
-    mod = _load_client_rules()
-    mod.patch(pkg, ("kick-fault",))
-    core = (pkg / "envs" / "keepaway" / "core.py").read_text()
-    ast.parse(core)
-    assert "S.kick_failed[b, i] = 1" in core and "kick_failed=np.zeros((B, P), dtype=np.int64)" in core
-    assert "kick_failed" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
-
-
-def test_client_rules_patch_refuses_code_it_does_not_recognise(scratch):
-    _, pkg = scratch
-    mod = _load_client_rules()
-    core = pkg / "envs" / "keepaway" / "core.py"
-    core.write_text(core.read_text().replace("    move_objects(p, W, b)\n", "    move_objects(p, W, b)  # moved\n"))
-    with pytest.raises(SystemExit, match="client_rules"):
-        mod.patch(pkg, ("kick-fault",))
+    for row in (a, b):
+        task = Keepaway(3, 2, 20.0, 19, 4, "hand", n_worlds=1, seed=0, first_world=row["world"], observation="noisy", synch_mode=True)
+        assert row["phases"] == "".join(str(int(x)) for x in task.state.see_phase[0])
+        assert row["mean_s"] > 0 and 0.0 <= row["out"] <= 1.0

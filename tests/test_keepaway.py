@@ -463,3 +463,74 @@ def test_a_see_after_the_think_brings_a_decision_whose_command_is_not_sent():
         else:
             held += (k, cycle + 1) in asked
     assert followed > 20 and held > 0
+
+
+def _collision_setup(sense_v, prev_v, last_kind=0, ball=(0.6, 0.0), other=(5.0, 5.0)):
+    """Keeper 0 of a 3v2 noisy task at the origin, body 0: its last velocity estimate, the
+    velocity sense_body will report (the true one), the ball estimate after its roll."""
+    from intertask.envs.keepaway.perception import senses_of
+    from intertask.envs.keepaway.predict import player_model
+
+    task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
+    S = task.state
+    r, i = 0, 0
+    S.bel_pos[r, :] = other  # every other player
+    S.bel_pos[r, i] = (0.0, 0.0)
+    S.bel_vel[r, i] = prev_v
+    S.bel_body[r, i] = 0.0
+    S.pos[0, i] = (0.0, 0.0)
+    S.vel[0, i] = sense_v
+    S.body[0, i] = 0.0
+    S.last_kind[0, i] = last_kind
+    return player_model(task.params), senses_of(S), _beliefs(S), ball
+
+
+def _collide(pm, E, Bel, ball, bvel=(0.5, 0.0)):
+    from intertask.envs.keepaway.perception import _ball_after_own_collision, _own_velocity
+
+    ovx, ovy = _own_velocity(E, 0, 0, 0.0)
+    return _ball_after_own_collision(pm, E, Bel, 0, 0, 0, 5, ball[0], ball[1], bvel[0], bvel[1], ovx, ovy)
+
+
+def test_the_client_infers_a_collision_with_the_ball_from_its_sense_body_velocity():
+    # expected to move on at 0.3 m/cycle (last command a kick: no predicted move), sense_body says 0
+    pm, E, Bel, ball = _collision_setup(sense_v=(0.0, 0.0), prev_v=(0.3, 0.0))
+    collided, x, y, bx, by, bvx, bvy = _collide(pm, E, Bel, ball)
+    assert collided and (x, y) == (0.0, 0.0)
+    assert (bx, by) == pytest.approx((0.2, 0.0)) and (bvx, bvy) == pytest.approx((-0.05, 0.0))  # 0.2 m on the ball's side, v * -0.1
+    # the velocity came back reversed and small (0.05 against an expected 0.3): a collision too
+    pm, E, Bel, ball = _collision_setup(sense_v=(-0.05, 0.0), prev_v=(0.3, 0.0), ball=(1.4, 0.0))
+    assert _collide(pm, E, Bel, ball)[0]
+    # a player nearer than the ball: it was that player, and the ball estimate stays
+    pm, E, Bel, ball = _collision_setup(sense_v=(0.0, 0.0), prev_v=(0.3, 0.0), other=(0.5, 0.0))
+    collided, x, y, bx, by, bvx, bvy = _collide(pm, E, Bel, ball)
+    assert collided and (bx, by, bvx, bvy) == (0.6, 0.0, 0.5, 0.0)
+
+
+def test_without_a_collision_the_own_position_moves_by_the_sensed_velocity():
+    # sense_body reports 0.2 m/cycle straight ahead: last cycle's move was 0.2 / player_decay = 0.5 m
+    pm, E, Bel, ball = _collision_setup(sense_v=(0.2, 0.0), prev_v=(0.2, 0.0), ball=(3.0, 0.0))
+    collided, x, y, bx, by, bvx, bvy = _collide(pm, E, Bel, ball)
+    assert not collided and (x, y) == pytest.approx((0.5, 0.0)) and (bx, by, bvx, bvy) == (3.0, 0.0, 0.5, 0.0)
+    # the same velocity with the ball 0.6 m away and no change: still no collision
+    pm, E, Bel, ball = _collision_setup(sense_v=(0.2, 0.0), prev_v=(0.2, 0.0))
+    assert not _collide(pm, E, Bel, ball)[0]
+
+
+def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_command_back():
+    from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_NONE
+
+    task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
+    p, cfg, S = task.params, task.config, task.state
+    S.pos[0, 0] = S.ball_pos[0] + (3.0, 0.0)  # far out of reach
+    S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 100.0, 0.0
+    ball_before = S.ball_vel[0].copy()
+    core._finish_cycle(p, cfg, S, 0)
+    assert S.kick_failed[0, 0] == 1 and S.last_kind[0, 0] == CMD_NONE  # not in the client's ball prediction
+    assert np.allclose(S.ball_vel[0], ball_before * p.ball_decay)
+    # after a sense update that inferred a collision the client sends nothing (its dash is lost)
+    S.hold_back[0, 0] = 1
+    S.vel[0, 0] = (0.0, 0.0)
+    S.cmd_kind[0, 0], S.cmd_v1[0, 0] = CMD_DASH, 100.0
+    core._finish_cycle(p, cfg, S, 0)
+    assert S.last_kind[0, 0] == CMD_NONE and np.allclose(S.vel[0, 0], 0.0) and S.hold_back[0, 0] == 0 and S.kick_failed[0, 0] == 0

@@ -140,6 +140,8 @@ class KeepawayState(NamedTuple):
     last_kind: np.ndarray  # (B, P) the command each player executed last cycle
     last_v1: np.ndarray
     last_v2: np.ndarray
+    kick_failed: np.ndarray  # (B, P) noisy mode: the last command was a kick the server did not perform
+    hold_back: np.ndarray  # (B, P) noisy mode: the client sends nothing this cycle (see perception.predict_belief)
     said_cycle: np.ndarray  # (B, N) noisy mode: the cycle of each keeper's last say message
     said_pass: np.ndarray  # (B, N) 1 = that message announced a pass: the ball in said_ball
     said_ball: np.ndarray  # (B, N, 4) x, y, vx, vy of the ball after the announced kick
@@ -194,6 +196,8 @@ def make_state(p: ServerParams, cfg: KeepawayConfig, n_worlds: int, seed: int, p
         last_kind=np.zeros((B, P), dtype=np.int64),
         last_v1=np.zeros((B, P)),
         last_v2=np.zeros((B, P)),
+        kick_failed=np.zeros((B, P), dtype=np.int64),
+        hold_back=np.zeros((B, P), dtype=np.int64),
         said_cycle=np.full((B, N), UNKNOWN_TIME, dtype=np.int64),
         said_pass=np.zeros((B, N), dtype=np.int64),
         said_ball=np.zeros((B, N, 4)),
@@ -455,8 +459,8 @@ def _say(p, cfg, S, b, k, kind, v1, v2):
         return
     S.said_cycle[b, k] = now
     S.said_pass[b, k] = 0
-    if kind != CMD_KICK:
-        return
+    if kind != CMD_KICK or S.hold_back[b, k]:
+        return  # no kick, or the client holds this cycle's commands back, its say message with them
     V, r = view_of(cfg, S, b, k)
     is_pass, x, y, vx, vy = pass_message(p, V, r, k, v1, v2)
     if is_pass:
@@ -668,6 +672,10 @@ def _finish_cycle(p, cfg, S, b):
     W = world_of(S)
     for i in range(P):
         kind = S.cmd_kind[b, i]
+        if S.hold_back[b, i]:
+            S.hold_back[b, i] = 0
+            kind = CMD_NONE
+        S.kick_failed[b, i] = 0
         S.last_kind[b, i] = kind
         S.last_v1[b, i] = S.cmd_v1[b, i]
         S.last_v2[b, i] = S.cmd_v2[b, i]
@@ -677,7 +685,11 @@ def _finish_cycle(p, cfg, S, b):
         elif kind == CMD_DASH:
             dash(p, W, b, i, float(int(S.cmd_v1[b, i])), 0.0)
         elif kind == CMD_KICK:
-            kick(p, W, b, i, float(int(S.cmd_v1[b, i])), float(int(S.cmd_v2[b, i])))
+            if not kick(p, W, b, i, float(int(S.cmd_v1[b, i])), float(int(S.cmd_v2[b, i]))) and cfg.noisy:
+                # the ball was out of reach: sense_body's kick count does not move, so the
+                # client leaves the kick out of its ball prediction (and may hold back, see hold_back)
+                S.kick_failed[b, i] = 1
+                S.last_kind[b, i] = CMD_NONE
         S.cmd_kind[b, i] = 0
     move_objects(p, W, b)
     collisions(p, W, b)

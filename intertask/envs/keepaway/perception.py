@@ -26,11 +26,23 @@ normal high``):
   1 whose estimate stays frozen; opponents ignore their velocity -- the one
   fastest to the ball moves 0.3 m towards it, the others shift 0.25 or 0.5 m
   along the observer's own x axis with the sign of the ball's x velocity.
-* **Own state.**  The own position is exact (UvA's localisation from 55 flags
-  is good to about 2 cm); the own velocity comes from ``sense_body`` (speed
-  quantized to 0.01, direction truncated to a degree); the own body direction
-  is exact in see cycles and *predicted* from the last turn command without
-  the server's turn noise in the cycle without a see.
+* **Own state.**  The own velocity comes from ``sense_body`` (speed
+  quantized to 0.01, direction truncated to a degree).  In see cycles the own
+  position and body direction are exact (UvA's localisation from 55 flags is
+  good to about 2 cm); in a cycle without a see the body is *predicted* from
+  the last turn command without the server's turn noise, and the position
+  moves on by the velocity sense_body implies for last cycle's move, which
+  does not know of a push in a collision (``updateAgentAndBallAfterSense``).
+* **Collisions the client infers** (the same update): it predicts its own
+  velocity from its last turn or dash and compares it with sense_body's;
+  a velocity that fell to zero or came back reversed and much smaller means
+  it collided, and if the ball is nearer than any player the ball estimate
+  goes to 0.2 m from it with its velocity times -0.1
+  (:func:`_ball_after_own_collision`).  A kick the server did not perform
+  (the ball was out of reach) is left out of the ball prediction; after an
+  inferred collision it also makes the client send nothing that cycle
+  (``isQueuedActionPerformed``; ``core`` keeps ``kick_failed`` and
+  ``hold_back``).
 * **Episode reset.**  The referee's message sets every confidence to 0; when
   the new episode's first cycle has no see, every player searches for the ball
   that cycle (``searchBall``).
@@ -63,7 +75,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.predict import CMD_KICK, CMD_TURN, ball_after_kick, hypot, kick_dist, uva_dir
+from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_TURN, EPSILON, ball_after_kick, hypot, kick_dist, sign, state_after_command, uva_dir
 from intertask.rng import uniform01
 from intertask.sim.geometry import DEG, RAD, normalize_angle
 
@@ -82,11 +94,13 @@ class Senses(NamedTuple):
     cycle: np.ndarray
     see_offset: np.ndarray
     see_phase: np.ndarray
+    kick_failed: np.ndarray  # the client's bookkeeping of its own commands (written here and in core)
+    hold_back: np.ndarray
 
 
 @njit(cache=True, inline="always")
 def senses_of(S):
-    return Senses(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.last_kind, S.last_v1, S.last_v2, S.rng, S.cycle, S.see_offset, S.see_phase)
+    return Senses(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.last_kind, S.last_v1, S.last_v2, S.rng, S.cycle, S.see_offset, S.see_phase, S.kick_failed, S.hold_back)
 
 
 CHANGE_INFO_FAR = 20.0  # unum_far_length: change info always sent below, lost linearly up to
@@ -231,6 +245,13 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
         if o >= 0 and hypot(nbx - Bel.pos[r, o, 0], nby - Bel.pos[r, o, 1]) < kmax:
             nvx = 0.0
             nvy = 0.0
+    # own velocity from sense_body, and the collision the client infers from it
+    ovx, ovy = _own_velocity(S, b, i, body)
+    collided, own_x, own_y, nbx, nby, nvx, nvy = _ball_after_own_collision(p, S, Bel, b, i, r, P, nbx, nby, nvx, nvy, ovx, ovy)
+    # After an inferred collision the client skips the loop that marks last cycle's commands as
+    # processed, so a kick the server did not perform makes ActHandler::sendCommands send nothing
+    # this cycle (WorldModel::isQueuedActionPerformed); after any other sense update it sends.
+    S.hold_back[b, i] = 1 if collided and S.kick_failed[b, i] else 0
     # other players
     for o in range(P):
         if o == i:
@@ -261,14 +282,62 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
     Bel.ball_pos[r, 1] = nby
     Bel.ball_vel[r, 0] = nvx
     Bel.ball_vel[r, 1] = nvy
-    # own state
-    Bel.pos[r, i, 0] = S.pos[b, i, 0]
-    Bel.pos[r, i, 1] = S.pos[b, i, 1]
+    # own state: the position as the client predicts it (a see then localises it, see_update)
+    Bel.pos[r, i, 0] = own_x
+    Bel.pos[r, i, 1] = own_y
     Bel.body[r, i] = body
-    ovx, ovy = _own_velocity(S, b, i, body)
     Bel.vel[r, i, 0] = ovx
     Bel.vel[r, i, 1] = ovy
     _copy_self_to_last_seen(Bel, r, i)
+
+
+@kernel
+def _ball_after_own_collision(p, S, Bel, b, i, r, P, bx, by, bvx, bvy, ovx, ovy):
+    """(collided, own position, ball estimate) after UvA's sense update (``updateAgentAndBallAfterSense``).
+
+    The client predicts its own position and velocity from last cycle's turn
+    or dash (a kick or no command leaves both as they were) and compares that
+    velocity with the one sense_body reports.  It assumes it collided when
+    the reported speed is zero though it expected to move, with the ball
+    within 0.8 m; or when the ball is inside its body and the reported speed
+    is zero; or when the ball is within kickable + 0.5 m and the reported
+    velocity has lost three quarters of the expected one with both axes
+    reversed or below 0.08.  If the ball is then nearer than any other
+    player, it is the ball it hit: the estimate goes to 0.2 m from the
+    predicted own position, on the ball's side, with its velocity times -0.1
+    (``updateBallForCollision``).  Other players' positions are last cycle's
+    estimates, as they are at that point of the client's update.
+    """
+    px = Bel.pos[r, i, 0]
+    py = Bel.pos[r, i, 1]
+    vx = Bel.vel[r, i, 0]
+    vy = Bel.vel[r, i, 1]
+    kind = S.last_kind[b, i]
+    if kind == CMD_TURN or kind == CMD_DASH:
+        px, py, vx, vy, _ = state_after_command(p, kind, float(int(S.last_v1[b, i])), px, py, vx, vy, Bel.body[r, i])
+    d_ball = hypot(bx - px, by - py)
+    sense_speed = hypot(ovx, ovy)
+    speed = hypot(vx, vy)
+    collided = (sense_speed < EPSILON and speed > 0.01 and d_ball < 0.8) or (d_ball < p.player_size + p.ball_size and sense_speed < EPSILON)
+    if not collided and d_ball < kick_dist(p) + 0.5 and sense_speed > EPSILON and sense_speed < 0.25 * speed:
+        collided = (sign(vx) != sign(ovx) or abs(vx) < 0.08) and (sign(vy) != sign(ovy) or abs(vy) < 0.08)
+    if not collided:
+        # the own position moves on by the velocity sense_body implies for last cycle's move
+        mx = ovx / p.player_decay
+        my = ovy / p.player_decay
+        m = hypot(mx, my)
+        if m > p.player_speed_max:
+            mx *= p.player_speed_max / m
+            my *= p.player_speed_max / m
+        return False, Bel.pos[r, i, 0] + mx, Bel.pos[r, i, 1] + my, bx, by, bvx, bvy
+    d_player = 1000.0
+    for o in range(P):
+        if o != i:
+            d_player = min(d_player, hypot(Bel.pos[r, o, 0] - Bel.pos[r, i, 0], Bel.pos[r, o, 1] - Bel.pos[r, i, 1]))
+    if d_ball >= d_player:
+        return True, px, py, bx, by, bvx, bvy  # a collision with a player: the ball estimate stays
+    a = uva_dir(bx - px, by - py) * DEG
+    return True, px, py, px + 0.2 * math.cos(a), py + 0.2 * math.sin(a), -0.1 * bvx, -0.1 * bvy
 
 
 @kernel
@@ -331,6 +400,8 @@ def see_update(p, cfg, S, Bel, b, i):
     opp_hi = P if is_keeper else N
     body_i = S.body[b, i]  # localisation from the field lines gives the body (neck) direction
     Bel.body[r, i] = body_i
+    Bel.pos[r, i, 0] = S.pos[b, i, 0]  # ... and from the flags the position (to about 2 cm)
+    Bel.pos[r, i, 1] = S.pos[b, i, 1]
     my_vx, my_vy = _own_velocity(S, b, i, body_i)
     Bel.vel[r, i, 0] = my_vx
     Bel.vel[r, i, 1] = my_vy
