@@ -486,10 +486,10 @@ def _collision_setup(sense_v, prev_v, last_kind=0, ball=(0.6, 0.0), other=(5.0, 
 
 
 def _collide(pm, E, Bel, ball, bvel=(0.5, 0.0)):
-    from intertask.envs.keepaway.perception import _ball_after_own_collision, _own_velocity
+    from intertask.envs.keepaway.perception import _agent_and_ball_after_sense, _own_velocity
 
     ovx, ovy = _own_velocity(E, 0, 0, 0.0)
-    return _ball_after_own_collision(pm, E, Bel, 0, 0, 0, 5, ball[0], ball[1], bvel[0], bvel[1], ovx, ovy)
+    return _agent_and_ball_after_sense(pm, E, Bel, 0, 0, 0, 5, ball[0], ball[1], bvel[0], bvel[1], ovx, ovy)
 
 
 def test_the_client_infers_a_collision_with_the_ball_from_its_sense_body_velocity():

@@ -38,7 +38,7 @@ normal high``):
   a velocity that fell to zero or came back reversed and much smaller means
   it collided, and if the ball is nearer than any player the ball estimate
   goes to 0.2 m from it with its velocity times -0.1
-  (:func:`_ball_after_own_collision`).  A kick the server did not perform
+  (:func:`_agent_and_ball_after_sense`).  A kick the server did not perform
   (the ball was out of reach) is left out of the ball prediction; after an
   inferred collision it also makes the client send nothing that cycle
   (``isQueuedActionPerformed``; ``core`` keeps ``kick_failed`` and
@@ -247,7 +247,7 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
             nvy = 0.0
     # own velocity from sense_body, and the collision the client infers from it
     ovx, ovy = _own_velocity(S, b, i, body)
-    collided, own_x, own_y, nbx, nby, nvx, nvy = _ball_after_own_collision(p, S, Bel, b, i, r, P, nbx, nby, nvx, nvy, ovx, ovy)
+    collided, own_x, own_y, nbx, nby, nvx, nvy = _agent_and_ball_after_sense(p, S, Bel, b, i, r, P, nbx, nby, nvx, nvy, ovx, ovy)
     # After an inferred collision the client skips the loop that marks last cycle's commands as
     # processed, so a kick the server did not perform makes ActHandler::sendCommands send nothing
     # this cycle (WorldModel::isQueuedActionPerformed); after any other sense update it sends.
@@ -292,8 +292,8 @@ def predict_belief(p, cfg, S, Bel, b, i, fastest_opp):
 
 
 @kernel
-def _ball_after_own_collision(p, S, Bel, b, i, r, P, bx, by, bvx, bvy, ovx, ovy):
-    """(collided, own position, ball estimate) after UvA's sense update (``updateAgentAndBallAfterSense``).
+def _agent_and_ball_after_sense(p, S, Bel, b, i, r, P, bx, by, bvx, bvy, ovx, ovy):
+    """UvA's ``updateAgentAndBallAfterSense`` for observer i: returns (collided, own position, ball estimate).
 
     The client predicts its own position and velocity from last cycle's turn
     or dash (a kick or no command leaves both as they were) and compares that
