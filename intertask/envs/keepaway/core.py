@@ -586,23 +586,38 @@ def _decide_after_think(p, cfg, S, b, k):
 
 @kernel
 def _decide_unsent(p, cfg, S, b, k):
-    """keeperWithBall for a decision whose command is never sent (see the two callers)."""
-    now = S.cycle[b]
+    """keeper() for a decision whose command is never sent (see the two callers): only a ball
+    decision leaves a trace (the SMDP step, the follow-through, the say message)."""
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
         _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # it would intercept or get open: no pass to announce
         return False
+    return _keeper_with_ball(p, cfg, S, b, k, False)
+
+
+@kernel
+def _keeper_with_ball(p, cfg, S, b, k, send):
+    """keeperWithBall: follow a pass through, or ask the policy; ``send`` the command or not.
+
+    True when an external decision is needed first (``pre_see`` marks one whose command will
+    not be sent)."""
+    now = S.cycle[b]
     t_last = S.t_last_action[b, k]
     if t_last != UNKNOWN_TIME and t_last == now - 1 and S.last_action[b, k] > 0:
-        _ball_action_command(p, cfg, S, b, k, S.last_action[b, k])  # follow-through
-        return False
-    keeper_state_vars(V, vb, cfg.n_keepers, cfg.n_takers, S.obs[b], S.kidx[b], S.tidx[b], S.dk[b], S.dt[b])
-    if S.policy[k] == POLICY_EXTERNAL:
-        S.pending[b] = k
-        S.pre_see[b] = 1
-        S.reward[b] = -1 if t_last == UNKNOWN_TIME else now - t_last
-        return True
-    _ball_action_command(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
+        action = S.last_action[b, k]  # follow-through of a pass
+    else:
+        V, vb = view_of(cfg, S, b, k)
+        keeper_state_vars(V, vb, cfg.n_keepers, cfg.n_takers, S.obs[b], S.kidx[b], S.tidx[b], S.dk[b], S.dt[b])
+        if S.policy[k] == POLICY_EXTERNAL:
+            S.pending[b] = k
+            S.pre_see[b] = 0 if send else 1
+            S.reward[b] = -1 if t_last == UNKNOWN_TIME else now - t_last
+            return True
+        action = _policy_action(cfg, S, b, k)
+    if send:
+        apply_keeper_action(p, cfg, S, b, k, action)
+    else:
+        _ball_action_command(p, cfg, S, b, k, action)
     return False
 
 
@@ -626,17 +641,7 @@ def _keeper_think(p, cfg, S, b, k):
         return False
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        t_last = S.t_last_action[b, k]
-        if t_last != UNKNOWN_TIME and t_last == now - 1 and S.last_action[b, k] > 0:
-            apply_keeper_action(p, cfg, S, b, k, S.last_action[b, k])  # follow-through of a pass
-            return False
-        keeper_state_vars(V, vb, N, cfg.n_takers, S.obs[b], S.kidx[b], S.tidx[b], S.dk[b], S.dt[b])
-        if S.policy[k] == POLICY_EXTERNAL:
-            S.pending[b] = k
-            S.reward[b] = -1 if t_last == UNKNOWN_TIME else now - t_last
-            return True
-        apply_keeper_action(p, cfg, S, b, k, _policy_action(cfg, S, b, k))
-        return False
+        return _keeper_with_ball(p, cfg, S, b, k, True)
     kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
     _set_cmd(S, b, k, kind, v1, v2)
     return False

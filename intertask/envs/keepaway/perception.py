@@ -75,7 +75,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_TURN, EPSILON, ball_after_kick, hypot, kick_dist, sign, state_after_command, uva_dir
+from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, EPSILON, ball_after_kick, hypot, kick_dist, sign, state_after_command, uva_dir
 from intertask.rng import uniform01
 from intertask.sim.geometry import DEG, RAD, normalize_angle
 
@@ -323,13 +323,9 @@ def _agent_and_ball_after_sense(p, S, Bel, b, i, r, P, bx, by, bvx, bvy, ovx, ov
         collided = (sign(vx) != sign(ovx) or abs(vx) < 0.08) and (sign(vy) != sign(ovy) or abs(vy) < 0.08)
     if not collided:
         # the own position moves on by the velocity sense_body implies for last cycle's move
-        mx = ovx / p.player_decay
-        my = ovy / p.player_decay
-        m = hypot(mx, my)
-        if m > p.player_speed_max:
-            mx *= p.player_speed_max / m
-            my *= p.player_speed_max / m
-        return False, Bel.pos[r, i, 0] + mx, Bel.pos[r, i, 1] + my, bx, by, bvx, bvy
+        # (UvA: predictStateAfterDash(0) from that velocity / player_decay)
+        mx, my, _, _, _ = state_after_command(p, CMD_NONE, 0.0, Bel.pos[r, i, 0], Bel.pos[r, i, 1], ovx / p.player_decay, ovy / p.player_decay, Bel.body[r, i])
+        return False, mx, my, bx, by, bvx, bvy
     d_player = 1000.0
     for o in range(P):
         if o != i:
