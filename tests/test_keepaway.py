@@ -410,6 +410,36 @@ def test_a_pass_kick_is_announced_and_a_hold_kick_is_not():
     assert not is_pass
 
 
+def test_an_announced_pass_is_heard_as_the_say_message_codes_it():
+    """SayMsgDataTypes.h: 73 characters per number, truncated, read back as the step's lower edge."""
+    from intertask.envs.keepaway.perception import SAY_VEL, SAY_X, SAY_Y, say_decode
+
+    # x = 2.0: (55 / 106) * 73 = 37.88 -> 37 -> 37 / 73 * 106 - 53 = 0.726
+    assert say_decode(2.0, *SAY_X) == pytest.approx(0.72603, abs=1e-4)
+    # y = 1.0: (35 / 68) * 73 = 37.57 -> 37 -> 37 / 73 * 68 - 34 = 0.466
+    assert say_decode(1.0, *SAY_Y) == pytest.approx(0.46575, abs=1e-4)
+    # vx = 1.5: (4.2 / 5.4) * 73 = 56.78 -> 56 -> 1.4425; vy = 0.3 -> 40 -> 0.2589
+    assert say_decode(1.5, *SAY_VEL) == pytest.approx(1.44247, abs=1e-4)
+    assert say_decode(0.3, *SAY_VEL) == pytest.approx(0.25890, abs=1e-4)
+    # out of range: clamped to the first and last character (ball_speed_max 3.0 > 2.7)
+    assert say_decode(3.0, *SAY_VEL) == pytest.approx(72 / 73 * 5.4 - 2.7, abs=1e-5)
+    assert say_decode(-60.0, *SAY_X) == pytest.approx(-53.0)
+    # what a running noisy world stores for its listeners lies on that grid
+    task = Keepaway(3, 2, server=19, policy="random", observation="noisy", seed=3)
+    S = task.state
+    seen = 0
+    for _ in range(400):
+        core.run_cycles(task.params, task.config, S, 1)
+        for k in range(3):
+            if S.said_pass[0, k] and S.said_cycle[0, k] == S.cycle[0] - 1:
+                x, y, vx, vy = S.said_ball[0, k]
+                for v, (lo, span) in ((x, SAY_X), (y, SAY_Y), (vx, SAY_VEL), (vy, SAY_VEL)):
+                    step = (v - lo) / span * 73
+                    assert abs(step - round(step)) < 1e-4
+                seen += 1
+    assert seen > 5
+
+
 @pytest.mark.parametrize("case", ["heard", "ball_near", "same_velocity", "old_message", "own_message"])
 def test_a_teammate_without_a_see_takes_an_announced_pass(case):
     # 2 keepers: each hears its only teammate, so the draw cannot hide the message

@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.perception import cycle_letter, fresh_see, late_see, pass_message, predict_belief, see_update, senses_of, takes_heard_ball
+from intertask.envs.keepaway.perception import SAY_VEL, SAY_X, SAY_Y, cycle_letter, fresh_see, late_see, pass_message, predict_belief, say_decode, see_update, senses_of, takes_heard_ball
 from intertask.envs.keepaway.players import (
     NOT_COMPUTED,
     fastest_opponent,
@@ -463,12 +463,12 @@ def _say(p, cfg, S, b, k, kind, v1, v2):
         return  # no kick, or the client holds this cycle's commands back, its say message with them
     V, r = view_of(cfg, S, b, k)
     is_pass, x, y, vx, vy = pass_message(p, V, r, k, v1, v2)
-    if is_pass:
+    if is_pass:  # kept as the listeners will read it
         S.said_pass[b, k] = 1
-        S.said_ball[b, k, 0] = x
-        S.said_ball[b, k, 1] = y
-        S.said_ball[b, k, 2] = vx
-        S.said_ball[b, k, 3] = vy
+        S.said_ball[b, k, 0] = say_decode(x, SAY_X[0], SAY_X[1])
+        S.said_ball[b, k, 1] = say_decode(y, SAY_Y[0], SAY_Y[1])
+        S.said_ball[b, k, 2] = say_decode(vx, SAY_VEL[0], SAY_VEL[1])
+        S.said_ball[b, k, 3] = say_decode(vy, SAY_VEL[0], SAY_VEL[1])
 
 
 @kernel

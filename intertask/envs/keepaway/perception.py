@@ -50,8 +50,10 @@ normal high``):
 * **Heard passes.**  Every keeper says something every cycle; when its
   command sends the ball away (the predicted ball ends more than the kickable
   distance + 0.2 m from it) the message carries the ball after the kick
-  (:func:`pass_message`).  Next cycle a teammate hears one teammate's message
-  in full, chosen at random by the server, and takes the announced ball when
+  (:func:`pass_message`), coded as the players code it, to 1.45 m in x,
+  0.93 m in y and 0.074 m/cycle (:func:`say_decode`).  Next cycle a teammate
+  hears one teammate's message in full, chosen at random by the server, and
+  takes the announced ball when
   it has no see yet, its own estimate of the ball's velocity is more than
   0.3 m/cycle off and the ball is more than 3 m away
   (:func:`takes_heard_ball`; the bookkeeping is ``core._say`` /
@@ -200,6 +202,24 @@ def pass_message(p, Bel, r, i, power, direction):
     ax = mx + Bel.vel[r, i, 0]
     ay = my + Bel.vel[r, i, 1]
     return hypot(nbx - ax, nby - ay) > kick_dist(p) + PASS_MESSAGE_MARGIN, nbx, nby, nvx, nvy
+
+
+# The say-message code of the benchmark players (``SayMsgDataTypes.h``): each number is one of 73
+# characters, ``(int)((v - lo) / span * 73)`` in single precision, clamped to the 73, and read back
+# as the lower edge of its step -- 1.45 m in x, 0.93 m in y, 0.074 m/cycle in velocity.
+SAY_CHARS = 73
+SAY_X = (-53.0, 106.0)
+SAY_Y = (-34.0, 68.0)
+SAY_VEL = (-2.7, 5.4)
+
+
+@kernel
+def say_decode(v, lo, span):
+    """What a teammate reads of ``v`` sent in a say message: encoded, then decoded."""
+    t = (np.float32(v) - np.float32(lo)) / np.float32(span) * np.float32(SAY_CHARS)
+    k = int(t)  # C's cast truncates towards zero
+    k = min(max(k, 0), SAY_CHARS - 1)
+    return float(np.float32(float(np.float32(k) / np.float32(SAY_CHARS)) * span + lo))
 
 
 @kernel
