@@ -440,6 +440,42 @@ def test_an_announced_pass_is_heard_as_the_say_message_codes_it():
     assert seen > 5
 
 
+def test_a_keeper_goes_on_with_its_fastest_teammate_until_a_see_a_heard_ball_or_its_own_kick():
+    """UvA's getFastestInSetTo answers from a feature stamped with the last see and heard times
+    (isFeatureRelevant): without a see -- cycle C of an asynchronous run -- the keeper keeps last
+    cycle's answer, unless it heard a ball or its own kick was performed."""
+    task = Keepaway(3, 2, server=19, policy="hand", observation="noisy", seed=4)
+    S, p, cfg = task.state, task.params, task.config
+    kept = renewed = 0
+    for _ in range(3000):
+        letter = core.cycle_letter(S, 0)
+        now = int(S.cycle[0])
+        heard_possible = any(S.said_pass[0, j] and S.said_cycle[0, j] == now - 1 for j in range(3))
+        planted = -1
+        for k in range(3):
+            if S.fastest_mate[0, k] >= 0:
+                planted = k
+                S.fastest_mate[0, k] = (S.fastest_mate[0, k] + 1) % 3  # an answer a fresh search may not give
+                break
+        if planted < 0:
+            core.run_cycles(p, cfg, S, 1)
+            continue
+        value = int(S.fastest_mate[0, planted])
+        ended = core.run_cycles(p, cfg, S, 1)
+        after = int(S.fastest_mate[0, planted])
+        kicked = S.last_kind[0, planted] == core.CMD_KICK
+        if letter == 2 and not heard_possible and not ended and not kicked:
+            assert after in (value, core.FASTEST_TO_RECOMPUTE)  # kept (or the keeper got the ball)
+            kept += after == value
+        elif letter != 2 and not ended:
+            renewed += after != value  # a see: recomputed, or left to recompute
+    assert kept > 50 and renewed > 50
+    # the full-state mode sees every cycle: nothing is kept
+    full = Keepaway(3, 2, server=19, policy="hand", observation="full", seed=4)
+    core.run_cycles(full.params, full.config, full.state, 300)
+    assert (full.state.fastest_mate == core.FASTEST_TO_RECOMPUTE).all()
+
+
 @pytest.mark.parametrize("case", ["heard", "ball_near", "same_velocity", "old_message", "own_message"])
 def test_a_teammate_without_a_see_takes_an_announced_pass(case):
     # 2 keepers: each hears its only teammate, so the draw cannot hide the message

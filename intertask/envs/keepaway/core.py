@@ -34,6 +34,7 @@ from intertask._jit import kernel
 from intertask.envs.keepaway.perception import SAY_VEL, SAY_X, SAY_Y, cycle_letter, fresh_see, late_see, pass_message, predict_belief, say_decode, see_update, senses_of, takes_heard_ball
 from intertask.envs.keepaway.players import (
     NOT_COMPUTED,
+    fastest_keeper_seen_by_keeper,
     fastest_opponent,
     hand_coded_action,
     keeper_state_vars,
@@ -61,6 +62,7 @@ EV_EPISODE_END = 2  # an episode ended (see ``last_duration``, ``last_taken``, `
 EV_BAD_ACTION = -1
 
 UNKNOWN_TIME = -1000
+FASTEST_TO_RECOMPUTE = -2  # fastest_mate: no answer since the keeper's last see (-1 is "nobody")
 
 ENDED_OUT = 0  # the ball left the region ("o" in the server's .kwy log)
 ENDED_TAKEN = 1  # a taker won the ball ("t")
@@ -145,6 +147,7 @@ class KeepawayState(NamedTuple):
     said_cycle: np.ndarray  # (B, N) noisy mode: the cycle of each keeper's last say message
     said_pass: np.ndarray  # (B, N) 1 = that message announced a pass: the ball in said_ball
     said_ball: np.ndarray  # (B, N, 4) x, y, vx, vy of the ball after the announced kick
+    fastest_mate: np.ndarray  # (B, N) noisy mode: the teammate each keeper last found fastest to the ball (FASTEST_TO_RECOMPUTE: none since its last see)
     search: np.ndarray  # (B, P, 2) searchBall statics: time of the last search, turn sign
     zero_age: np.ndarray  # (B, P) zeros: the information ages of the full-state view
     kstage: np.ndarray  # (B, N) asynchronous noisy mode, cycle B: 0 = decide before the see, 2 = see to apply, 1 = done
@@ -201,6 +204,7 @@ def make_state(p: ServerParams, cfg: KeepawayConfig, n_worlds: int, seed: int, p
         said_cycle=np.full((B, N), UNKNOWN_TIME, dtype=np.int64),
         said_pass=np.zeros((B, N), dtype=np.int64),
         said_ball=np.zeros((B, N, 4)),
+        fastest_mate=np.full((B, N), FASTEST_TO_RECOMPUTE, dtype=np.int64),
         search=np.full((B, P, 2), -1000.0),
         zero_age=np.zeros((B, P), dtype=np.int64),
         kstage=np.ones((B, N), dtype=np.int64),
@@ -412,6 +416,7 @@ def _begin_cycle(p, cfg, S, b):
                 _hear_pass(cfg, S, Bel, b, i)  # heard with the sense_body, before that see
             elif see:
                 see_update(k, cfg, E, Bel, b, i)
+                _new_picture(cfg, S, b, i)
             elif i < cfg.n_keepers:
                 _hear_pass(cfg, S, Bel, b, i)
             S.cyc_cache[r, :, :] = NOT_COMPUTED
@@ -498,6 +503,7 @@ def _hear_pass(cfg, S, Bel, b, i):
     h = randint(S.rng, b, N - 1)
     j = h if h < i else h + 1  # the teammate whose message came through
     if (wanted >> j) & 1:
+        _new_picture(cfg, S, b, i)
         Bel.ball_pos[r, 0] = S.said_ball[b, j, 0]
         Bel.ball_pos[r, 1] = S.said_ball[b, j, 1]
         Bel.ball_vel[r, 0] = S.said_ball[b, j, 2]
@@ -634,6 +640,7 @@ def _keeper_think(p, cfg, S, b, k):
             return True
     if S.kstage[b, k] == 2:
         see_update(player_model(p), cfg, senses_of(S), belief_view(S), b, k)
+        _new_picture(cfg, S, b, k)
         S.cyc_cache[b * P + k, :, :] = NOT_COMPUTED
         S.kstage[b, k] = 1
     if _searching(cfg, S, b, k):
@@ -642,9 +649,30 @@ def _keeper_think(p, cfg, S, b, k):
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
         return _keeper_with_ball(p, cfg, S, b, k, True)
-    kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
+    fastest = S.fastest_mate[b, k]
+    if fastest == FASTEST_TO_RECOMPUTE:
+        fastest = fastest_keeper_seen_by_keeper(player_model(p), V, vb, k, N, P, S.cyc_cache)
+        if cfg.noisy:
+            S.fastest_mate[b, k] = fastest
+    kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, fastest, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
     _set_cmd(S, b, k, kind, v1, v2)
     return False
+
+
+@kernel
+def _new_picture(cfg, S, b, i):
+    """Keeper i's world model changed beyond its own prediction: a see, a heard ball, its own kick.
+
+    UvA's ``getFastestInSetTo`` keeps its answer as a *feature* stamped with
+    the times of the last see and of the last heard information it used, and
+    answers from it again until either is newer or the client's own kick was
+    performed (``WorldModel::isFeatureRelevant``).  So in a cycle with none of
+    these -- one cycle in three, without a see -- a keeper without the ball
+    goes on with the teammate it found fastest last cycle: a receiver that did
+    not hear the pass gets open for one more cycle before it runs for the ball.
+    """
+    if i < cfg.n_keepers:
+        S.fastest_mate[b, i] = FASTEST_TO_RECOMPUTE
 
 
 @kernel
@@ -666,6 +694,7 @@ def _takers_think(p, cfg, S, b):
         for i in range(P):  # sees that arrive after this cycle's think (applied before the next one)
             if late_see(E, b, i):
                 see_update(player_model(p), cfg, E, Bel, b, i)
+                _new_picture(cfg, S, b, i)
                 S.cyc_cache[b * P + i, :, :] = NOT_COMPUTED  # answers of the estimate before this see
     S.phase[b] = N + 1
 
@@ -690,7 +719,9 @@ def _finish_cycle(p, cfg, S, b):
         elif kind == CMD_DASH:
             dash(p, W, b, i, float(int(S.cmd_v1[b, i])), 0.0)
         elif kind == CMD_KICK:
-            if not kick(p, W, b, i, float(int(S.cmd_v1[b, i])), float(int(S.cmd_v2[b, i]))) and cfg.noisy:
+            if kick(p, W, b, i, float(int(S.cmd_v1[b, i])), float(int(S.cmd_v2[b, i]))):
+                _new_picture(cfg, S, b, i)  # a performed kick makes UvA recompute its features
+            elif cfg.noisy:
                 # the ball was out of reach: sense_body's kick count does not move, so the
                 # client leaves the kick out of its ball prediction (and may hold back, see hold_back)
                 S.kick_failed[b, i] = 1

@@ -266,9 +266,8 @@ def keeper_with_ball_command(p, V, vb, me, action, n_keepers, n_players, kidx, d
 
 
 @kernel
-def keeper_without_ball_command(p, V, vb, me, n_keepers, n_players, length, width, now, cache, mem, mi):
-    """GoToBall for the keeper that believes itself fastest, GetOpen for the others."""
-    fastest = fastest_keeper_seen_by_keeper(p, V, vb, me, n_keepers, n_players, cache)
+def keeper_without_ball_command(p, V, vb, me, fastest, n_keepers, n_players, length, width, now, cache, mem, mi):
+    """GoToBall for the keeper that believes itself ``fastest``, GetOpen for the others."""
     if fastest == me:
         return intercept(p, V, vb, me, 1.0, n_keepers, n_players, now, mem, mi)
     n = cycles_to_ball(p, V, vb, fastest, cache)
