@@ -43,6 +43,11 @@ normal high``):
   inferred collision it also makes the client send nothing that cycle
   (``isQueuedActionPerformed``; ``core`` keeps ``kick_failed`` and
   ``hold_back``).
+* **Answers kept between sees** (UvA ``isFeatureRelevant``).  The client
+  keeps its answer to "which teammate is fastest to the ball" until a see,
+  a heard ball or its own performed kick makes it stale, so in a cycle
+  without a see a keeper goes on with last cycle's answer
+  (``core._new_picture``, ``KeepawayState.fastest_mate``).
 * **Episode reset.**  The referee's message sets every confidence to 0; when
   the new episode's first cycle has no see, every player searches for the ball
   that cycle (``searchBall``).
