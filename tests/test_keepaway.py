@@ -465,11 +465,30 @@ def test_a_keeper_goes_on_with_its_fastest_teammate_until_a_see_a_heard_ball_or_
         after = int(S.fastest_mate[0, planted])
         kicked = S.last_kind[0, planted] == core.CMD_KICK
         if letter == 2 and not heard_possible and not ended and not kicked:
-            assert after in (value, core.FASTEST_TO_RECOMPUTE)  # kept (or the keeper got the ball)
-            kept += after == value
+            assert after == value  # kept: nothing made it stale
+            kept += 1
         elif letter != 2 and not ended:
             renewed += after != value  # a see: recomputed, or left to recompute
     assert kept > 50 and renewed > 50
+    # synchronous, phase 1: the see of B arrives after B's think; keeper() runs on it, and its
+    # answer (on B's picture) is what C, without a see, goes on with
+    from intertask.envs.keepaway.players import NOT_COMPUTED, fastest_keeper_seen_by_keeper
+    from intertask.envs.keepaway.predict import player_model
+
+    synch = Keepaway(3, 2, server=19, policy="hand", observation="noisy", seed=4, synch_mode=True)
+    S, p, cfg = synch.state, synch.params, synch.config
+    S.see_phase[0, :] = 1
+    checked = 0
+    for _ in range(1500):
+        letter = core.cycle_letter(S, 0)
+        if core.run_cycles(p, cfg, S, 1) or letter != 1:
+            continue
+        for k in range(3):
+            if S.fastest_mate[0, k] >= -1:  # computed on the late see (not kicked this cycle)
+                cache = np.full_like(S.cyc_cache, NOT_COMPUTED)
+                assert S.fastest_mate[0, k] == fastest_keeper_seen_by_keeper(player_model(p), core.belief_view(S), k, k, 3, 5, cache)
+                checked += 1
+    assert checked > 100
     # the full-state mode sees every cycle: nothing is kept
     full = Keepaway(3, 2, server=19, policy="hand", observation="full", seed=4)
     core.run_cycles(full.params, full.config, full.state, 300)
@@ -493,11 +512,14 @@ def test_a_teammate_without_a_see_takes_an_announced_pass(case):
     S.bel_ball_pos[r] = (-4.0, 0.0) if case == "ball_near" else (1.0, 1.0)
     S.bel_ball_vel[r] = (1.4, 0.3) if case == "same_velocity" else (0.0, 0.0)
     before = (S.bel_ball_pos[r].copy(), S.bel_ball_vel[r].copy())
+    S.fastest_mate[0, listener] = 0
     core._hear_pass(task.config, S, _beliefs(S), 0, listener)
     if case == "heard":
         assert np.allclose(S.bel_ball_pos[r], (2.0, 1.0)) and np.allclose(S.bel_ball_vel[r], (1.5, 0.3))
+        assert S.fastest_mate[0, listener] == core.FASTEST_TO_RECOMPUTE  # heard information: features stale
     else:
         assert np.array_equal(S.bel_ball_pos[r], before[0]) and np.array_equal(S.bel_ball_vel[r], before[1])
+        assert S.fastest_mate[0, listener] == 0
 
 
 def test_a_see_after_the_think_brings_a_decision_whose_command_is_not_sent():
@@ -591,8 +613,10 @@ def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_com
     S.pos[0, 0] = S.ball_pos[0] + (3.0, 0.0)  # far out of reach
     S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 100.0, 0.0
     ball_before = S.ball_vel[0].copy()
+    S.fastest_mate[0, 0] = 1
     core._finish_cycle(p, cfg, S, 0)
     assert S.kick_failed[0, 0] == 1 and S.last_kind[0, 0] == CMD_NONE  # not in the client's ball prediction
+    assert S.fastest_mate[0, 0] == 1  # sense_body's kick count did not move: UvA's features stay
     assert np.allclose(S.ball_vel[0], ball_before * p.ball_decay)
     # after a sense update that inferred a collision the client sends nothing (its dash is lost)
     S.hold_back[0, 0] = 1
@@ -600,3 +624,9 @@ def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_com
     S.cmd_kind[0, 0], S.cmd_v1[0, 0] = CMD_DASH, 100.0
     core._finish_cycle(p, cfg, S, 0)
     assert S.last_kind[0, 0] == CMD_NONE and np.allclose(S.vel[0, 0], 0.0) and S.hold_back[0, 0] == 0 and S.kick_failed[0, 0] == 0
+    # a kick the server performs makes the keeper's fastest-teammate answer stale
+    S.pos[0, 0] = S.ball_pos[0] + (0.5, 0.0)
+    S.fastest_mate[0, 0] = 1
+    S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 50.0, 180.0
+    core._finish_cycle(p, cfg, S, 0)
+    assert S.last_kind[0, 0] == CMD_KICK and S.fastest_mate[0, 0] == core.FASTEST_TO_RECOMPUTE

@@ -587,6 +587,12 @@ def _decide_after_think(p, cfg, S, b, k):
     what the next cycle's decision follows through.  It says nothing either: the keeper said its
     message with the think's decision.  True when an external decision is needed."""
     _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # marks this cycle's message, if the think's decision did not
+    if not _searching(cfg, S, b, k):
+        V, vb = view_of(cfg, S, b, k)
+        if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
+            # keeper() without the ball asks who is fastest on this see, and the next cycle,
+            # without a see of its own, goes on with that answer (see _new_picture)
+            S.fastest_mate[b, k] = fastest_keeper_seen_by_keeper(player_model(p), V, vb, k, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.cyc_cache)
     return _decide_unsent(p, cfg, S, b, k)
 
 
