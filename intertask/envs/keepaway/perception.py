@@ -211,7 +211,9 @@ def pass_message(p, Bel, r, i, power, direction):
 
 # The say-message code of the benchmark players (``SayMsgDataTypes.h``): each number is one of 73
 # characters, ``(int)((v - lo) / span * 73)`` in single precision, clamped to the 73, and read back
-# as the lower edge of its step -- 1.45 m in x, 0.93 m in y, 0.074 m/cycle in velocity.
+# as the lower edge of its step -- 1.45 m in x, 0.93 m in y, 0.074 m/cycle in velocity.  (The C++
+# codes a velocity in double precision, its literals being doubles; that changes the character for
+# about 5 values in 2 million, and is left so.)
 SAY_CHARS = 73
 SAY_X = (-53.0, 106.0)
 SAY_Y = (-34.0, 68.0)
