@@ -592,7 +592,7 @@ def _decide_after_think(p, cfg, S, b, k):
         if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
             # keeper() without the ball asks who is fastest on this see, and the next cycle,
             # without a see of its own, goes on with that answer (see _new_picture)
-            S.fastest_mate[b, k] = fastest_keeper_seen_by_keeper(player_model(p), V, vb, k, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.cyc_cache)
+            _fastest_mate(p, cfg, S, b, k, V, vb)
     return _decide_unsent(p, cfg, S, b, k)
 
 
@@ -655,14 +655,24 @@ def _keeper_think(p, cfg, S, b, k):
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
         return _keeper_with_ball(p, cfg, S, b, k, True)
-    fastest = S.fastest_mate[b, k]
-    if fastest == FASTEST_TO_RECOMPUTE:
-        fastest = fastest_keeper_seen_by_keeper(player_model(p), V, vb, k, N, P, S.cyc_cache)
-        if cfg.noisy:
-            S.fastest_mate[b, k] = fastest
+    fastest = _fastest_mate(p, cfg, S, b, k, V, vb)
     kind, v1, v2 = keeper_without_ball_command(player_model(p), V, vb, k, fastest, N, P, cfg.length, cfg.width, now, S.cyc_cache, S.icpt_mem[b], k)
     _set_cmd(S, b, k, kind, v1, v2)
     return False
+
+
+@kernel
+def _fastest_mate(p, cfg, S, b, k, V, vb):
+    """The keeper that keeper k, without the ball, takes as fastest to it in picture ``V[vb]``.
+
+    Noisy mode answers from the kept answer while it is fresh and keeps a new one (see
+    :func:`_new_picture`); full state computes it afresh every time."""
+    fastest = S.fastest_mate[b, k]
+    if fastest == FASTEST_TO_RECOMPUTE:
+        fastest = fastest_keeper_seen_by_keeper(player_model(p), V, vb, k, cfg.n_keepers, cfg.n_keepers + cfg.n_takers, S.cyc_cache)
+        if cfg.noisy:
+            S.fastest_mate[b, k] = fastest
+    return fastest
 
 
 @kernel
