@@ -97,3 +97,38 @@ def test_phase_assignments_plays_each_world_with_its_own_phases():
         task = Keepaway(3, 2, 20.0, 19, 4, "hand", n_worlds=1, seed=0, first_world=row["world"], observation="noisy", synch_mode=True)
         assert row["phases"] == "".join(str(int(x)) for x in task.state.see_phase[0])
         assert row["mean_s"] > 0 and 0.0 <= row["out"] <= 1.0
+
+
+def _load_decisions():
+    spec = importlib.util.spec_from_file_location("decisions_per_cycle", ROOT / "benchmarks" / "diagnostics" / "decisions_per_cycle.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize("variant", ["think-after", "think-before", "see-race", "async-a"])
+def test_decisions_per_cycle_patch_adds_one_unsent_ball_decision(tmp_path, variant):
+    mod = _load_decisions()
+    pkg = tmp_path / "intertask"
+    shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    mod.patch(pkg, variant)
+    core = (pkg / "envs" / "keepaway" / "core.py").read_text()
+    tree = ast.parse(core)
+    think = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "_keeper_think")
+    calls = [c for c in ast.walk(think) if isinstance(c, ast.Call) and getattr(c.func, "id", "") == "_keeper_with_ball"]
+    sent = [c for c in calls if isinstance(c.args[-1], ast.Constant) and c.args[-1].value is True]
+    unsent = [c for c in calls if isinstance(c.args[-1], ast.Constant) and c.args[-1].value is False]
+    # see-race has a sent and an unsent decision on each of its two paths
+    assert (len(sent), len(unsent)) == ((2, 2) if variant == "see-race" else (1, 1))
+    assert mod.VARIANTS[variant][0] == ("async" if variant == "async-a" else "synch")
+    assert "DIAGNOSTIC" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
+
+
+def test_decisions_per_cycle_patch_refuses_code_it_does_not_recognise(tmp_path):
+    mod = _load_decisions()
+    pkg = tmp_path / "intertask"
+    shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    core = pkg / "envs" / "keepaway" / "core.py"
+    core.write_text(core.read_text().replace("return _keeper_with_ball(p, cfg, S, b, k, True)", "return _keeper_with_ball(p, cfg, S, b, k, send=True)"))
+    with pytest.raises(SystemExit, match="_keeper_think"):
+        mod.patch(pkg, "think-after")
