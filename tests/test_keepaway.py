@@ -630,3 +630,27 @@ def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_com
     S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 50.0, 180.0
     core._finish_cycle(p, cfg, S, 0)
     assert S.last_kind[0, 0] == CMD_KICK and S.fastest_mate[0, 0] == core.FASTEST_TO_RECOMPUTE
+
+
+def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
+    """The planners look ``decay ** n`` up in a table; it must be the compiled power exactly,
+    for the decays of both parameter sets, and fall back to it for anything else."""
+    from numba import njit
+
+    from intertask.envs.keepaway.predict import BALL_DECAY_POW, PLAYER_DECAY_POW, POWER_TABLE_N, ball_pred, decay_power
+    from intertask.sim.params import server_params
+
+    @njit
+    def compiled_power(base, n):
+        return base ** n
+
+    for server in (9, 19):
+        p = server_params(server)
+        for table, decay in ((BALL_DECAY_POW, p.ball_decay), (PLAYER_DECAY_POW, p.player_decay)):
+            assert table[1] == decay  # the table is the one built for this parameter set's decay
+            for n in range(POWER_TABLE_N + 5):
+                assert decay_power(table, decay, n) == compiled_power(decay, n)
+    assert decay_power(BALL_DECAY_POW, 0.9, 7) == compiled_power(0.9, 7)  # another decay: the power itself
+    # the ball's roll uses it: 10 cycles from 1 m/cycle along x
+    x, y, vx, vy = ball_pred(server_params(19), 0.0, 0.0, 1.0, 0.0, 10)
+    assert x == pytest.approx((1.0 - 0.94**10) / 0.06) and vx == pytest.approx(0.94**10) and y == 0.0 and vy == 0.0

@@ -153,6 +153,38 @@ def asin_deg(x):
     return math.asin(x) * RAD
 
 
+# --------------------------------------------------------------------------- decay powers
+
+# The planning loops raise the two decays to a cycle count many thousand times
+# a second (the ball's roll in every interception step, the first-speed factor
+# of every simulated dash).  A table built by compiled code holds exactly the
+# compiled ``decay ** n`` (numba's integer power, not libm's pow, which can
+# differ in the last bit), so looking it up changes no result.
+POWER_TABLE_N = 64
+TABLED_BALL_DECAY = 0.94  # ball_decay of both parameter sets
+TABLED_PLAYER_DECAY = 0.4  # player_decay of both parameter sets
+
+
+@njit(cache=True)
+def _power_table(base, n):
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = base ** i
+    return out
+
+
+BALL_DECAY_POW = _power_table(TABLED_BALL_DECAY, POWER_TABLE_N)
+PLAYER_DECAY_POW = _power_table(TABLED_PLAYER_DECAY, POWER_TABLE_N)
+
+
+@njit(cache=True, inline="always")
+def decay_power(table, decay, n):
+    """``decay ** n``: from ``table`` when it was built for ``decay`` and holds ``n``."""
+    if 0 <= n < POWER_TABLE_N and decay == table[1]:
+        return table[n]
+    return decay ** n
+
+
 # --------------------------------------------------------------------------- ball
 
 
@@ -165,7 +197,7 @@ def ball_pred(p, bx, by, vx, vy, n):
     as pointing along +x.
     """
     speed = hypot(vx, vy)
-    dn = p.ball_decay ** n
+    dn = decay_power(BALL_DECAY_POW, p.ball_decay, n)
     d = speed * (1.0 - dn) / (1.0 - p.ball_decay)
     if abs(vx) < EPSILON and abs(vy) < EPSILON:
         return bx + d, by, vx * dn, vy * dn
@@ -263,7 +295,7 @@ def _first_speed_factor(p, n):
     """(1 - decay) / (1 - decay^n): getFirstSpeedFromDist(d, n, player_decay) / d."""
     if n <= 1:
         return 1.0
-    return (1.0 - p.player_decay) / (1.0 - p.player_decay ** n)
+    return (1.0 - p.player_decay) / (1.0 - decay_power(PLAYER_DECAY_POW, p.player_decay, n))
 
 
 @njit(cache=True, inline="always")
