@@ -654,3 +654,23 @@ def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
     # the ball's roll uses it: 10 cycles from 1 m/cycle along x
     x, y, vx, vy = ball_pred(server_params(19), 0.0, 0.0, 1.0, 0.0, 10)
     assert x == pytest.approx((1.0 - 0.94**10) / 0.06) and vx == pytest.approx(0.94**10) and y == 0.0 and vy == 0.0
+
+
+@pytest.mark.parametrize("synch_mode", [True, False], ids=["synchronous", "asynchronous"])
+def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
+    """A regression guard on ``benchmarks/fidelity.py`` (server 19, noisy, 2,000 episodes, seed 0):
+    always-hold and random stay within the issue's bar of the real rcssserver 19 (10 % of the
+    mean, 10 points of the out-share, on the finished episodes), and the hand-coded keepers'
+    known excess (+14 % / +23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
+    this exact: it fails only when the model changes, and then the table must be rerun."""
+    from intertask.envs.keepaway.evaluate import evaluate
+
+    real = {"hold": (2.93, 0.50), "random": (5.28, 0.25), "hand": (10.16, 0.57)}  # rcssserver_measured.md
+    for policy, (mean, out) in real.items():
+        r = evaluate(3, 2, policy, 2000, 20.0, 19, seed=0, observation="noisy", synch_mode=synch_mode)
+        rel = r.mean_finished_hold_s / mean - 1.0
+        pts = 100.0 * (r.ended_out_of_finished - out)
+        if policy == "hand":
+            assert 0.0 < rel < 0.30, (policy, rel)
+        else:
+            assert abs(rel) < 0.10 and abs(pts) < 10.0, (policy, rel, pts)
