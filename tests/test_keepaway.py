@@ -1,5 +1,7 @@
 """Keepaway N vs M: start positions, referee, state variables, SMDP interface, errors."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -644,16 +646,23 @@ def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
     def compiled_power(base, n):
         return base ** n
 
+    @njit
+    def ball_pred_with_power(decay, bx, by, vx, vy, n):  # ball_pred as it was, with the power inline
+        speed = math.sqrt(vx * vx + vy * vy)
+        dn = decay ** n
+        d = speed * (1.0 - dn) / (1.0 - decay)
+        return bx + d * vx / speed, by + d * vy / speed, vx * dn, vy * dn
+
     for server in (9, 19):
         p = server_params(server)
         for table, decay in ((BALL_DECAY_POW, p.ball_decay), (PLAYER_DECAY_POW, p.player_decay)):
             assert table[1] == decay  # the table is the one built for this parameter set's decay
-            for n in range(POWER_TABLE_N + 5):
+            for n in range(-2, POWER_TABLE_N + 5):  # inside the table, and both fallbacks
                 assert decay_power(table, decay, n) == compiled_power(decay, n)
+        for n in (0, 1, 7, 30, 63, 64, 101):
+            assert ball_pred(p, 1.5, -2.0, 1.7, -0.9, n) == ball_pred_with_power(p.ball_decay, 1.5, -2.0, 1.7, -0.9, n)  # to the bit
     assert decay_power(BALL_DECAY_POW, 0.9, 7) == compiled_power(0.9, 7)  # another decay: the power itself
-    # the ball's roll uses it: 10 cycles from 1 m/cycle along x
-    x, y, vx, vy = ball_pred(server_params(19), 0.0, 0.0, 1.0, 0.0, 10)
-    assert x == pytest.approx((1.0 - 0.94**10) / 0.06) and vx == pytest.approx(0.94**10) and y == 0.0 and vy == 0.0
+    assert decay_power(BALL_DECAY_POW[:8], 0.94, 20) == compiled_power(0.94, 20)  # past a short table's end
 
 
 @pytest.mark.parametrize("synch_mode", [True, False], ids=["synchronous", "asynchronous"])
@@ -665,12 +674,13 @@ def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
     this exact: it fails only when the model changes, and then the table must be rerun."""
     from intertask.envs.keepaway.evaluate import evaluate
 
-    real = {"hold": (2.93, 0.50), "random": (5.28, 0.25), "hand": (10.16, 0.57)}  # rcssserver_measured.md
+    real = {"hold": (2.93, 0.50), "random": (5.28, 0.25), "hand": (10.16, 0.57)}  # ../shared/research/rcssserver_measured.md
     for policy, (mean, out) in real.items():
         r = evaluate(3, 2, policy, 2000, 20.0, 19, seed=0, observation="noisy", synch_mode=synch_mode)
         rel = r.mean_finished_hold_s / mean - 1.0
         pts = 100.0 * (r.ended_out_of_finished - out)
+        assert abs(pts) < 10.0, (policy, pts)
         if policy == "hand":
-            assert 0.0 < rel < 0.30, (policy, rel)
+            assert -0.10 < rel < 0.30, (policy, rel)  # a fix may bring it inside the bar; it must not drift further out
         else:
-            assert abs(rel) < 0.10 and abs(pts) < 10.0, (policy, rel, pts)
+            assert abs(rel) < 0.10, (policy, rel)

@@ -37,6 +37,9 @@ noisy observation) on it:
 
     python benchmarks/diagnostics/decisions_per_cycle.py --variant think-after [--episodes 2000] [--workers 2]
 
+It plays the built-in keeper policies only: an added unsent decision's
+return value (an external learner's pending decision) is not handled.
+
 The scratch copy has its own numba cache, so each run compiles for a few
 minutes first; the package itself is not touched.  A patch that no longer
 finds the code it expects stops with an error naming it.

@@ -180,7 +180,7 @@ PLAYER_DECAY_POW = _power_table(TABLED_PLAYER_DECAY, POWER_TABLE_N)
 @njit(cache=True, inline="always")
 def decay_power(table, decay, n):
     """``decay ** n``: from ``table`` when it was built for ``decay`` and holds ``n``."""
-    if 0 <= n < POWER_TABLE_N and decay == table[1]:
+    if 0 <= n < table.shape[0] and decay == table[1]:
         return table[n]
     return decay ** n
 
