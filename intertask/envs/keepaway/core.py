@@ -573,7 +573,7 @@ def _decide_before_see(p, cfg, S, b, k):
     if S.episode_start[b] == S.cycle[b]:
         _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)
         return False  # confidences were just reset: the player would only search
-    return _decide_unsent(p, cfg, S, b, k)
+    return _decide_unsent(p, cfg, S, b, k, False)
 
 
 @kernel
@@ -587,22 +587,20 @@ def _decide_after_think(p, cfg, S, b, k):
     what the next cycle's decision follows through.  It says nothing either: the keeper said its
     message with the think's decision.  True when an external decision is needed."""
     _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # marks this cycle's message, if the think's decision did not
-    if not _searching(cfg, S, b, k):
-        V, vb = view_of(cfg, S, b, k)
-        if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
-            # keeper() without the ball asks who is fastest on this see, and the next cycle,
-            # without a see of its own, goes on with that answer (see _new_picture)
-            _fastest_mate(p, cfg, S, b, k, V, vb)
-    return _decide_unsent(p, cfg, S, b, k)
+    return _decide_unsent(p, cfg, S, b, k, True)
 
 
 @kernel
-def _decide_unsent(p, cfg, S, b, k):
+def _decide_unsent(p, cfg, S, b, k, keeps_fastest):
     """keeper() for a decision whose command is never sent (see the two callers): only a ball
-    decision leaves a trace (the SMDP step, the follow-through, the say message)."""
+    decision leaves a trace (the SMDP step, the follow-through, the say message) -- and, with
+    ``keeps_fastest`` (a decision on a see), the answer to who is fastest, which the next cycle,
+    without a see of its own, goes on with (see _new_picture)."""
     V, vb = view_of(cfg, S, b, k)
     if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) >= kick_dist(p):
         _say(p, cfg, S, b, k, CMD_NONE, 0.0, 0.0)  # it would intercept or get open: no pass to announce
+        if keeps_fastest and not _searching(cfg, S, b, k):
+            _fastest_mate(p, cfg, S, b, k, V, vb)
         return False
     return _keeper_with_ball(p, cfg, S, b, k, False)
 
