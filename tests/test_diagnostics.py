@@ -21,19 +21,26 @@ import intertask
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load():
-    spec = importlib.util.spec_from_file_location("keeper_back_dash", ROOT / "benchmarks" / "diagnostics" / "keeper_back_dash.py")
+def _load(name="keeper_back_dash"):
+    """The diagnostic script ``benchmarks/diagnostics/<name>.py`` as a module."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "diagnostics" / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
 @pytest.fixture
-def scratch(tmp_path):
-    """The diagnostic module and an unpatched copy of the installed package."""
+def package_copy(tmp_path):
+    """An unpatched copy of the installed package."""
     pkg = tmp_path / "intertask"
     shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    return _load(), pkg
+    return pkg
+
+
+@pytest.fixture
+def scratch(package_copy):
+    """The diagnostic module and an unpatched copy of the installed package."""
+    return _load(), package_copy
 
 
 def test_patch_applies_and_tags_every_path(scratch):
@@ -65,17 +72,10 @@ def test_patch_refuses_code_it_does_not_recognise(scratch):
         mod.patch(pkg, (2.0,))
 
 
-def _load_see_phase():
-    spec = importlib.util.spec_from_file_location("see_phase", ROOT / "benchmarks" / "diagnostics" / "see_phase.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_see_phase_random_row_is_the_models_own_synchronous_run():
     from intertask.envs.keepaway.evaluate import evaluate
 
-    mod = _load_see_phase()
+    mod = _load("see_phase")
     durations, endings = mod.play("random", "hand", 19, 0, 0, [6])
     r = evaluate(3, 2, "hand", 6, 20.0, 19, seed=0, observation="noisy", synch_mode=True)
     assert np.array_equal(durations, r.durations)
@@ -87,9 +87,7 @@ def test_see_phase_random_row_is_the_models_own_synchronous_run():
 
 
 def test_phase_assignments_plays_each_world_with_its_own_phases():
-    spec = importlib.util.spec_from_file_location("phase_assignments", ROOT / "benchmarks" / "diagnostics" / "phase_assignments.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _load("phase_assignments")
     a, b = mod.play("hand", 19, 0, 0, 4), mod.play("hand", 19, 0, 1, 4)
     from intertask.envs.keepaway.env import Keepaway
 
@@ -99,18 +97,10 @@ def test_phase_assignments_plays_each_world_with_its_own_phases():
         assert row["mean_s"] > 0 and 0.0 <= row["out"] <= 1.0
 
 
-def _load_decisions():
-    spec = importlib.util.spec_from_file_location("decisions_per_cycle", ROOT / "benchmarks" / "diagnostics" / "decisions_per_cycle.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 @pytest.mark.parametrize("variant", ["think-after", "think-before", "see-race", "async-a"])
-def test_decisions_per_cycle_patch_adds_one_unsent_ball_decision(tmp_path, variant):
-    mod = _load_decisions()
-    pkg = tmp_path / "intertask"
-    shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+def test_decisions_per_cycle_patch_adds_one_unsent_ball_decision(package_copy, variant):
+    mod = _load("decisions_per_cycle")
+    pkg = package_copy
     mod.patch(pkg, variant)
     core = (pkg / "envs" / "keepaway" / "core.py").read_text()
     tree = ast.parse(core)
@@ -124,11 +114,9 @@ def test_decisions_per_cycle_patch_adds_one_unsent_ball_decision(tmp_path, varia
     assert "DIAGNOSTIC" not in (Path(intertask.__file__).parent / "envs" / "keepaway" / "core.py").read_text()
 
 
-def test_decisions_per_cycle_patch_refuses_code_it_does_not_recognise(tmp_path):
-    mod = _load_decisions()
-    pkg = tmp_path / "intertask"
-    shutil.copytree(Path(intertask.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    core = pkg / "envs" / "keepaway" / "core.py"
+def test_decisions_per_cycle_patch_refuses_code_it_does_not_recognise(package_copy):
+    mod = _load("decisions_per_cycle")
+    core = package_copy / "envs" / "keepaway" / "core.py"
     core.write_text(core.read_text().replace("return _keeper_with_ball(p, cfg, S, b, k, True)", "return _keeper_with_ball(p, cfg, S, b, k, send=True)"))
     with pytest.raises(SystemExit, match="_keeper_think"):
-        mod.patch(pkg, "think-after")
+        mod.patch(package_copy, "think-after")
