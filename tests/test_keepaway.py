@@ -672,10 +672,17 @@ def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
     mean, 10 points of the out-share, on the finished episodes), and the hand-coded keepers'
     known excess (+14 % / +23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
     this exact: it fails only when the model changes, and then the table must be rerun."""
+    import importlib.util
+    from pathlib import Path
+
     from intertask.envs.keepaway.evaluate import evaluate
 
-    real = {"hold": (2.93, 0.50), "random": (5.28, 0.25), "hand": (10.16, 0.57)}  # ../shared/research/rcssserver_measured.md
-    for policy, (mean, out) in real.items():
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fidelity.py"
+    spec = importlib.util.spec_from_file_location("fidelity", path)
+    fidelity = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fidelity)
+    for policy, ref in fidelity.REFERENCE_19.items():  # the real server's figures, as the benchmark compares them
+        mean, out = ref["mean"], ref["out"]
         r = evaluate(3, 2, policy, 2000, 20.0, 19, seed=0, observation="noisy", synch_mode=synch_mode)
         rel = r.mean_finished_hold_s / mean - 1.0
         pts = 100.0 * (r.ended_out_of_finished - out)
