@@ -524,6 +524,32 @@ def test_a_teammate_without_a_see_takes_an_announced_pass(case):
         assert S.fastest_mate[0, listener] == 0
 
 
+@pytest.mark.parametrize("keepers,takers", [(3, 2), (4, 3)])
+def test_synchronous_see_phases_follow_keepaway_sh_launch(keepers, takers):
+    """A synchronous run reads each (init) at a think (80, 180 or 280 ms of the 300-ms see
+    pattern), which fixes the player's see phase: 2, 4 or 3 (phase 1 cannot arise).  keepaway.sh
+    launches the keepers together and the takers 2 s -- 40 pre-game thinks -- later, so every
+    world has one phase for its keepers and the next think's for its takers; each world draws
+    the keepers' think from its own seed.  Asynchronous runs keep phase 4 for everyone."""
+    from intertask.envs.keepaway.perception import INIT_THINK_PHASE
+
+    task = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=5, synch_mode=True)
+    phases = task.state.see_phase
+    assert phases.shape == (300, keepers + takers)
+    pairs = set()
+    for row in phases:
+        assert len(set(row[:keepers])) == 1 and len(set(row[keepers:])) == 1, row  # one phase per team
+        pairs.add((int(row[0]), int(row[keepers])))
+    assert INIT_THINK_PHASE == (2, 4, 3)
+    assert pairs == {(2, 4), (4, 3), (3, 2)}  # keepers at the think of A, B, C; takers one think later
+    again = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=5, synch_mode=True)
+    assert np.array_equal(again.state.see_phase, phases)  # same seed, same launch
+    other = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=6, synch_mode=True)
+    assert not np.array_equal(other.state.see_phase, phases)
+    asynchronous = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=4, seed=5)
+    assert (asynchronous.state.see_phase == 4).all()
+
+
 def test_a_see_after_the_think_brings_a_decision_whose_command_is_not_sent():
     """Synchronous noisy runs: a phase-1 keeper's see of cycle B arrives after B's think; the
     UvA client decides on it (an SMDP step, reward 0 after B's own decision) but cannot send
@@ -668,9 +694,10 @@ def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
 @pytest.mark.parametrize("synch_mode", [True, False], ids=["synchronous", "asynchronous"])
 def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
     """A regression guard on ``benchmarks/fidelity.py`` (server 19, noisy, 2,000 episodes, seed 0):
-    always-hold and random stay within the issue's bar of the real rcssserver 19 (10 % of the
-    mean, 10 points of the out-share, on the finished episodes), and the hand-coded keepers'
-    known excess (+14 % / +23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
+    in the synchronous schedule, the measurement's, all six figures stay within the issue's bar
+    of the real rcssserver 19 (10 % of the mean, 10 points of the out-share, on the finished
+    episodes); in the asynchronous one always-hold and random do, and the hand-coded keepers'
+    known excess there (+23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
     this exact: it fails only when the model changes, and then the table must be rerun."""
     import importlib.util
     from pathlib import Path
@@ -687,7 +714,7 @@ def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
         rel = r.mean_finished_hold_s / mean - 1.0
         pts = 100.0 * (r.ended_out_of_finished - out)
         assert abs(pts) < 10.0, (policy, pts)
-        if policy == "hand":
+        if policy == "hand" and not synch_mode:
             assert -0.10 < rel < 0.30, (policy, rel)  # a fix may bring it inside the bar; it must not drift further out
         else:
             assert abs(rel) < 0.10, (policy, rel)

@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.perception import SAY_VEL, SAY_X, SAY_Y, cycle_letter, fresh_see, late_see, pass_message, predict_belief, say_decode, see_update, senses_of, takes_heard_ball
+from intertask.envs.keepaway.perception import INIT_THINK_PHASE, SAY_VEL, SAY_X, SAY_Y, TAKER_LAUNCH_THINKS, cycle_letter, fresh_see, late_see, pass_message, predict_belief, say_decode, see_update, senses_of, takes_heard_ball
 from intertask.envs.keepaway.players import (
     NOT_COMPUTED,
     fastest_keeper_seen_by_keeper,
@@ -82,7 +82,7 @@ class KeepawayConfig(NamedTuple):
     stamina_recovery_on_reset: bool  # rcssserver 12+ refills stamina at every reset
     noisy: bool  # players decide on emulated UvA world models (see perception.py), not the true state
     max_episode_cycles: int  # a guard, not a server rule: end an episode this long (0 = never)
-    synch_mode: bool  # noisy mode's see schedule of a synchronous-mode run (per-player phases)
+    synch_mode: bool  # noisy mode's see schedule of a synchronous-mode run (phases set by keepaway.sh's launch)
     possession_radius: float  # KeepawayRef's possession distance; 0 = the kickable area (1.085 m, rcssserver >= 10.0.4)
 
 
@@ -244,8 +244,11 @@ def reset_all(p, cfg, S):
         if cfg.noisy:
             S.see_offset[b] = randint(S.rng, b, 3)
             if cfg.synch_mode:
+                # keepaway.sh's launch: the keepers' inits read at one think, the takers' 40 thinks later
+                keepers_think = randint(S.rng, b, 3)
+                takers_think = (keepers_think + TAKER_LAUNCH_THINKS) % 3
                 for i in range(P):
-                    S.see_phase[b, i] = 1 + randint(S.rng, b, 4)
+                    S.see_phase[b, i] = INIT_THINK_PHASE[keepers_think if i < cfg.n_keepers else takers_think]
             for i in range(P):  # start from a perfect picture; the first see refreshes it anyway
                 r = b * P + i
                 S.bel_ball_pos[r] = S.ball_pos[b]

@@ -122,8 +122,10 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
     turns it off.
 
     ``synch_mode`` gives the noisy observation the see schedule of a
-    synchronous-mode server run (``server::synch_mode=1``): each player keeps
-    its own visual phase, and some sees arrive a cycle late.  keepaway.sh runs
+    synchronous-mode server run (``server::synch_mode=1``) started by
+    keepaway.sh: each player keeps the visual phase it connected with, one
+    for the keepers and, a cycle later, one for the takers
+    (``perception.INIT_THINK_PHASE``).  keepaway.sh runs
     asynchronously by default (``False``); the rcssserver 19 reference numbers
     in the research notes were measured in synchronous mode.
 

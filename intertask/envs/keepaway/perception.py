@@ -8,8 +8,9 @@ normal high``):
 * **See schedule.**  A visual message arrives in two cycles of every three;
   in an asynchronous run (the default) the client's view synchronisation
   makes the cycle without one the same for every player; in synchronous mode
-  each player keeps its own phase and some sees arrive one cycle late (see
-  ``SEE_FRESH`` below).
+  each player keeps the phase the server's reading of its ``(init)`` gave it:
+  one for the keepers, launched together, another for the takers, launched
+  2 s later (see ``SEE_FRESH`` below).
 * **What a see tells** (rcssserver ``VisualSenderPlayer``): each object's
   distance quantized twice, ``Q(exp(Q(ln d, 0.1)), 0.1)`` (about 3 % rms
   error, a deterministic function of the distance), its direction rounded to a
@@ -132,10 +133,22 @@ def observed_distance(d, q):
 # (the states after the steps at 0, 100, 200 ms) it sees.  After the client's
 # view synchronisation in an asynchronous run (keepaway.sh's default) every
 # player is in phase 4: sees in A and B, none in C.  In synchronous mode
-# (synch_mode=1, think at 80 ms) players keep the phase they connected with,
-# and a phase-1 player's see of B (at 190 ms) comes after B's think: it is
-# used, one cycle stale, for C.
+# (synch_mode=1, think at 80 ms) players keep the phase they connected with.
+# The synchronous server reads messages only while it waits for the (done)s
+# of a think (Stadium::doSendThink, at 80, 180 and 280 ms), and a player's
+# visual counter starts at its (init) (VisualSenderPlayer's M_sendcnt, 0,
+# a see at every fourth tick): an init read at the think of A, B or C counts
+# from the tick after 80, 150 or 270 ms, which puts the player in phase 2, 4
+# or 3 (INIT_THINK_PHASE).  keepaway.sh launches the keepers together and
+# the takers 2 s later, and before kick-off the server thinks every 50 ms
+# (doSendThink sleeps 50 ms while time() <= 0), so the keepers share one
+# phase and the takers are read 40 thinks, one letter, later
+# (TAKER_LAUNCH_THINKS).  Phase 1 (a see in A; B's at 190 ms comes after B's
+# think and is used, one cycle stale, for C) cannot arise that way; it is
+# kept for the diagnostics that force it.
 SEE_FRESH = ((True, False, False), (True, False, True), (False, True, True), (True, True, False))  # phase 1..4 x A, B, C
+INIT_THINK_PHASE = (2, 4, 3)  # see phase of a player whose init the server read at the think of A, B, C
+TAKER_LAUNCH_THINKS = 40  # keepaway.sh's 2 s between launching the keepers and the takers, at 50 ms a pre-game think
 
 
 @kernel
