@@ -5,7 +5,8 @@ string replacement; if the skill code it targets changes, the diagnostic
 must fail loudly rather than measure something else.  This checks the patch
 against the current source (without compiling the copy).  ``see_phase.py``
 plays the model's own worlds with the players' see phases overridden; its
-"random" row must be exactly the model's synchronous run.
+"model" row must be exactly the model's synchronous run, and
+``launch_timing.py``'s default launches must be the model's own.
 """
 
 import ast
@@ -72,11 +73,11 @@ def test_patch_refuses_code_it_does_not_recognise(scratch):
         mod.patch(pkg, (2.0,))
 
 
-def test_see_phase_random_row_is_the_models_own_synchronous_run():
+def test_see_phase_model_row_is_the_models_own_synchronous_run():
     from intertask.envs.keepaway.evaluate import evaluate
 
     mod = _load("see_phase")
-    durations, endings = mod.play("random", "hand", 19, 0, 0, [6])
+    durations, endings = mod.play("model", "hand", 19, 0, 0, [6])
     r = evaluate(3, 2, "hand", 6, 20.0, 19, seed=0, observation="noisy", synch_mode=True)
     assert np.array_equal(durations, r.durations)
     forced, _ = mod.play("1", "hand", 19, 0, 0, [6])
@@ -84,17 +85,31 @@ def test_see_phase_random_row_is_the_models_own_synchronous_run():
     per_player, _ = mod.play("11111", "hand", 19, 0, 0, [6])
     assert np.array_equal(per_player, forced)  # one digit per player, the same phases
     assert mod._per_player("34444") and not mod._per_player("3444") and not mod._per_player("35444")
+    assert mod.reference_19()["hand"] == (10.16, 0.57)  # read from fidelity.py, not copied
 
 
-def test_phase_assignments_plays_each_world_with_its_own_phases():
-    mod = _load("phase_assignments")
-    a, b = mod.play("hand", 19, 0, 0, 4), mod.play("hand", 19, 0, 1, 4)
+def test_launch_timing_plays_the_models_launches_and_the_others():
     from intertask.envs.keepaway.env import Keepaway
+    from intertask.envs.keepaway.perception import TAKER_LAUNCH_THINKS
 
-    for row in (a, b):
-        task = Keepaway(3, 2, 20.0, 19, 4, "hand", n_worlds=1, seed=0, first_world=row["world"], observation="noisy", synch_mode=True)
-        assert row["phases"] == "".join(str(int(x)) for x in task.state.see_phase[0])
-        assert row["mean_s"] > 0 and 0.0 <= row["out"] <= 1.0
+    mod = _load("launch_timing")
+    see_phase = _load("see_phase")
+    assert [mod.launch_schedule(k, 0) for k in range(3)] == ["22222", "44444", "33333"]
+    model = {mod.launch_schedule(k, TAKER_LAUNCH_THINKS % 3) for k in range(3)}
+    assert model == {"22244", "44433", "33322"}
+    assert {mod.launch_schedule(k, 2) for k in range(3)} == {"22233", "44422", "33344"}
+    seen = set()
+    for world in range(12):
+        task = Keepaway(3, 2, 20.0, 19, 4, "hand", n_worlds=1, seed=0, first_world=world, observation="noisy", synch_mode=True)
+        schedule = "".join(str(int(x)) for x in task.state.see_phase[0])
+        seen.add(schedule)
+        if world < 2:  # forcing a world's own launch replays it exactly
+            own, _ = see_phase.play("model", "hand", 19, 0, world, [4])
+            forced, _ = see_phase.play(schedule, "hand", 19, 0, world, [4])
+            assert np.array_equal(own, forced)
+    assert seen <= model and len(seen) > 1
+    rows = [{"finished": 10, "mean_hold_finished_s": 4.0, "ended_out_of_finished": 0.5}, {"finished": 30, "mean_hold_finished_s": 8.0, "ended_out_of_finished": 0.1}]
+    assert mod.pooled(rows) == pytest.approx({"mean_hold_finished_s": 7.0, "ended_out_of_finished": 0.2})
 
 
 @pytest.mark.parametrize("variant", ["think-after", "think-before", "see-race", "async-a"])

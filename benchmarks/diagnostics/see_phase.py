@@ -1,8 +1,5 @@
-"""Diagnostic: which see phase makes the synchronous see schedule cost the keepers so much?
+"""Diagnostic: which see phases make the synchronous see schedule move the numbers?
 
-The rcssserver 19 reference was measured with ``synch_mode=1``, yet the
-package's model of the synchronous see schedule matches it worse than the
-asynchronous one (hand-coded 7.8 s against 9.5 s; the real server: 10.2 s).
 In a synchronous run each player keeps the visual phase it connected with
 (``perception.py``, ``SEE_FRESH``): the server's visual ticks fall at 40, 80,
 120, 150, 190, 230, 270 and 300 ms of every 300 ms, a player with
@@ -16,26 +13,29 @@ cycles A, B, C of the pattern bring it a see before it must act:
   player ends up with in an asynchronous run after the client's view
   synchronisation.
 
-The model draws each player's phase uniformly.  This script plays the same
-worlds with every player put in one phase (after the task is built; nothing
-in the package is changed), beside the model's own random phases and the
-asynchronous schedule, so that one can see which phase moves the numbers.
+The model gives the phases of keepaway.sh's launch (``INIT_THINK_PHASE``):
+one for the keepers and the next think's for the takers, so phase 1 never
+arises there.  This script plays the same worlds with the players put in
+chosen phases (after the task is built; nothing in the package is changed),
+beside the model's own phases (``model``) and the asynchronous schedule.
 A schedule of five digits puts each player in its own phase (keepers first):
 ``34444`` asks what one keeper out of step with its teammates costs.
+``launch_timing.py`` plays every launch the server can produce.
 
     python benchmarks/diagnostics/see_phase.py [--episodes 2000] [--workers 2] [--server 19] [--schedules 4,34444]
 
-It is labelled DIAGNOSTIC in its output: a run in which all five players
-connected in the same phase is possible on the real server, but the phases
-of the reference run are not known.
+It is labelled DIAGNOSTIC in its output: the forced phases are not the
+model's default.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -44,8 +44,33 @@ from intertask.envs.keepaway.env import Keepaway
 from intertask.envs.keepaway.evaluate import EPISODES_PER_WORLD, _episodes_per_world
 
 POLICIES = ("hold", "random", "hand")
-SCHEDULES = ("random", "1", "2", "3", "4", "async")
-REFERENCE_19 = {"hold": (2.93, 0.50), "random": (5.28, 0.25), "hand": (10.16, 0.57)}  # mean s, out share (fidelity.py)
+SCHEDULES = ("model", "1", "2", "3", "4", "async")
+
+
+def reference_19() -> dict:
+    """The real rcssserver 19 figures, as ``benchmarks/fidelity.py`` compares them."""
+    spec = importlib.util.spec_from_file_location("fidelity", Path(__file__).resolve().parents[1] / "fidelity.py")
+    fidelity = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fidelity)
+    return {policy: (ref["mean"], ref["out"]) for policy, ref in fidelity.REFERENCE_19.items()}
+
+
+def episode_jobs(episodes: int, workers: int) -> list[tuple[int, list[int]]]:
+    """(first world, episodes per world) chunks: the same worlds for every schedule."""
+    counts = _episodes_per_world(episodes, max(1, -(-episodes // EPISODES_PER_WORLD)))
+    chunk = max(1, len(counts) // max(1, 4 * workers))
+    return [(w0, counts[w0 : w0 + chunk]) for w0 in range(0, len(counts), chunk)]
+
+
+def play_jobs(schedule: str, policy: str, server: int, seed: int, jobs, workers: int) -> dict:
+    """:func:`summarise` of one schedule and policy over ``jobs``, on ``workers`` processes."""
+    if workers == 1:
+        parts = [play(schedule, policy, server, seed, w0, c) for w0, c in jobs]
+    else:
+        from joblib import Parallel, delayed
+
+        parts = Parallel(n_jobs=workers)(delayed(play)(schedule, policy, server, seed, w0, c) for w0, c in jobs)
+    return summarise(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
 
 
 def play(schedule: str, policy: str, server: int, seed: int, first_world: int, counts: list[int]):
@@ -55,7 +80,7 @@ def play(schedule: str, policy: str, server: int, seed: int, first_world: int, c
         if n == 0:
             continue
         task = Keepaway(3, 2, 20.0, server, 4, policy, n_worlds=1, seed=seed, first_world=first_world + i, observation="noisy", synch_mode=schedule != "async")
-        if schedule not in ("random", "async"):
+        if schedule not in ("model", "async"):
             # drawn once, at the task's reset; kept for the whole run
             task.state.see_phase[0, :] = [int(c) for c in schedule] if len(schedule) > 1 else int(schedule)
         d, e = task.run_episodes(n)
@@ -79,7 +104,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=2000)
     ap.add_argument("--server", type=int, choices=(9, 19), default=19)
-    ap.add_argument("--schedules", default=",".join(SCHEDULES), help=f"comma-separated: {', '.join(SCHEDULES)} (random = the model's own phases), or five digits 1-4 giving each player's phase, keepers first (34444: keeper 1 in phase 3, everyone else in phase 4)")
+    ap.add_argument("--schedules", default=",".join(SCHEDULES), help=f"comma-separated: {', '.join(SCHEDULES)} (model = the model's own phases, keepaway.sh's launch), or five digits 1-4 giving each player's phase, keepers first (34444: keeper 1 in phase 3, everyone else in phase 4)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
@@ -89,27 +114,20 @@ def main() -> int:
         ap.error(f"--schedules: unknown schedule(s) {bad}; choose from {', '.join(SCHEDULES)}, or five digits 1-4 (one phase per player, keepers first)")
     if args.episodes < 1:
         ap.error(f"--episodes must be at least 1, got {args.episodes}")
-    counts = _episodes_per_world(args.episodes, max(1, -(-args.episodes // EPISODES_PER_WORLD)))
-    chunk = max(1, len(counts) // max(1, 4 * args.workers))
-    jobs = [(w0, counts[w0 : w0 + chunk]) for w0 in range(0, len(counts), chunk)]
+    jobs = episode_jobs(args.episodes, args.workers)
     print(f"DIAGNOSTIC (not the model's default): 3v2 20x20, server {args.server}, noisy observation, {args.episodes} episodes per row; players forced into the named see phases", flush=True)
     rows = []
     t0 = time.perf_counter()
     for schedule in schedules:
-        line = f"{'phases ' + schedule if schedule not in ('random', 'async') else schedule + (' phases (the model)' if schedule == 'random' else ' (all phase 4)'):<26}"
+        line = f"{'phases ' + schedule if schedule not in ('model', 'async') else schedule + (' phases (launch)' if schedule == 'model' else ' (all phase 4)'):<26}"
         for policy in POLICIES:
-            if args.workers == 1:
-                parts = [play(schedule, policy, args.server, args.seed, w0, c) for w0, c in jobs]
-            else:
-                from joblib import Parallel, delayed
-
-                parts = Parallel(n_jobs=args.workers)(delayed(play)(schedule, policy, args.server, args.seed, w0, c) for w0, c in jobs)
-            s = summarise(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
+            s = play_jobs(schedule, policy, args.server, args.seed, jobs, args.workers)
             rows.append({"schedule": schedule, "policy": policy, "server": args.server, **s})
             line += f" {policy} {s['mean_hold_finished_s']:5.2f} s {100 * s['ended_out_of_finished']:4.1f}% |"
         print(line, flush=True)
     if args.server == 19:
-        print(f"{'rcssserver 19 (synch_mode=1)':<26}" + "".join(f" {p} {m:5.2f} s {100 * o:4.1f}% |" for p, (m, o) in REFERENCE_19.items()))
+        ref = reference_19()
+        print(f"{'rcssserver 19 (synch_mode=1)':<26}" + "".join(f" {p} {ref[p][0]:5.2f} s {100 * ref[p][1]:4.1f}% |" for p in POLICIES))
     print(json.dumps({"benchmark": "diagnostic_see_phase", "diagnostic": True, "episodes": args.episodes, "seed": args.seed, "wall_s": round(time.perf_counter() - t0, 1), "rows": rows}))
     return 0
 
