@@ -39,7 +39,7 @@ def _add_task_args(p):
     p.add_argument("--server", type=int, choices=(9, 19), default=9, help="server parameter set: 9 = the papers' 9.4.5-era server (default), 19 = rcssserver 19")
     p.add_argument("--turnover", type=int, choices=(4, 5), default=4, help="cycles a taker must hold the ball to end an episode (4; 5 = pre-10.0.4 servers)")
     p.add_argument("--observation", choices=("noisy", "full"), default="noisy", help="noisy (default): players decide on emulated UvA world models built from the server's quantized see messages, as the benchmark players do with 360-degree vision; full: on the true state every cycle")
-    p.add_argument("--synch-mode", action="store_true", help="noisy observation with the see timing of a synchronous-mode server run started by keepaway.sh (one visual phase for the keepers, the next think's for the takers)")
+    p.add_argument("--synch-mode", action="store_true", help="noisy observation with the see timing of a synchronous-mode server run started by keepaway.sh (one visual phase for the keepers, another for the takers read 2 s later)")
     p.add_argument("--seed", type=_non_negative_int("--seed"), default=0, help="trial seed (default 0)")
 
 

@@ -85,7 +85,7 @@ def test_see_phase_model_row_is_the_models_own_synchronous_run():
     per_player, _ = mod.play("11111", "hand", 19, 0, 0, [6])
     assert np.array_equal(per_player, forced)  # one digit per player, the same phases
     assert mod._per_player("34444") and not mod._per_player("3444") and not mod._per_player("35444")
-    assert mod.reference_19()["hand"] == (10.16, 0.57)  # read from fidelity.py, not copied
+    assert mod.reference_19()["hand"]["mean"] == 10.16  # read from fidelity.py, not copied
 
 
 def test_launch_timing_plays_the_models_launches_and_the_others():

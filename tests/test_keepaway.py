@@ -529,19 +529,22 @@ def test_synchronous_see_phases_follow_keepaway_sh_launch(keepers, takers):
     """A synchronous run reads each (init) at a think (80, 180 or 280 ms of the 300-ms see
     pattern), which fixes the player's see phase: 2, 4 or 3 (phase 1 cannot arise).  keepaway.sh
     launches the keepers together and the takers 2 s -- 40 pre-game thinks -- later, so every
-    world has one phase for its keepers and the next think's for its takers; each world draws
-    the keepers' think from its own seed.  Asynchronous runs keep phase 4 for everyone."""
+    world has one phase for its keepers and, for its takers, the phase of the think one on in
+    the pattern; each world draws the keepers' think from its own seed.  Asynchronous runs keep
+    phase 4 for everyone."""
     from intertask.envs.keepaway.perception import INIT_THINK_PHASE
 
     task = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=5, synch_mode=True)
     phases = task.state.see_phase
     assert phases.shape == (300, keepers + takers)
-    pairs = set()
+    pairs = {}
     for row in phases:
         assert len(set(row[:keepers])) == 1 and len(set(row[keepers:])) == 1, row  # one phase per team
-        pairs.add((int(row[0]), int(row[keepers])))
+        pair = (int(row[0]), int(row[keepers]))
+        pairs[pair] = pairs.get(pair, 0) + 1
     assert INIT_THINK_PHASE == (2, 4, 3)
-    assert pairs == {(2, 4), (4, 3), (3, 2)}  # keepers at the think of A, B, C; takers one think later
+    assert set(pairs) == {(2, 4), (4, 3), (3, 2)}  # keepers at the think of A, B, C; takers one think of the pattern later
+    assert all(70 <= n <= 130 for n in pairs.values()), pairs  # the keepers' think uniform over A, B, C (100 each)
     again = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=5, synch_mode=True)
     assert np.array_equal(again.state.see_phase, phases)  # same seed, same launch
     other = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=6, synch_mode=True)
@@ -697,7 +700,7 @@ def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
     in the synchronous schedule, the measurement's, all six figures stay within the issue's bar
     of the real rcssserver 19 (10 % of the mean, 10 points of the out-share, on the finished
     episodes); in the asynchronous one always-hold and random do, and the hand-coded keepers'
-    known excess there (+23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
+    excess there over the real synchronous run (+23 %, README "Fidelity") does not grow past 30 %.  Fixed seeds make
     this exact: it fails only when the model changes, and then the table must be rerun."""
     import importlib.util
     from pathlib import Path

@@ -21,7 +21,8 @@ depends on when the messages reach the client and on thread scheduling:
 
 The package has one ball decision per cycle in these cases (plus the
 modelled ones: before the see of cycle B in an asynchronous run, after the
-think on a phase-1 player's late see).  This script builds a *scratch copy*
+think on a phase-1 player's late see, which only a forced phase gives since
+the launch phases).  This script builds a *scratch copy*
 of the installed ``intertask`` in which the keeper with the ball decides
 twice in the chosen case, and runs ``benchmarks/fidelity.py`` (server 19,
 noisy observation) on it:

@@ -38,9 +38,9 @@ from intertask.envs.keepaway.perception import INIT_THINK_PHASE, TAKER_LAUNCH_TH
 THINK_NAMES = "ABC"
 
 
-def launch_schedule(keepers_think: int, offset: int, keepers: int = 3, takers: int = 2) -> str:
-    """The five-digit see_phase.py schedule of a launch: keepers read at ``keepers_think``, takers ``offset`` thinks later."""
-    return str(INIT_THINK_PHASE[keepers_think]) * keepers + str(INIT_THINK_PHASE[(keepers_think + offset) % 3]) * takers
+def launch_schedule(keepers_think: int, offset: int) -> str:
+    """The five-digit see_phase.py schedule of a 3v2 launch: keepers read at ``keepers_think``, takers ``offset`` thinks of the pattern later."""
+    return str(INIT_THINK_PHASE[keepers_think]) * 3 + str(INIT_THINK_PHASE[(keepers_think + offset) % 3]) * 2
 
 
 def pooled(rows: list[dict]) -> dict:
@@ -75,7 +75,7 @@ def main() -> int:
                 rows.append({"offset": offset, "keepers_think": THINK_NAMES[k], "schedule": schedule, "policy": policy, "server": args.server, **s})
                 group[policy].append(s)
                 line += f" | {policy} {s['mean_hold_finished_s']:5.2f} s {100 * s['ended_out_of_finished']:4.1f}%"
-            print(line, flush=True)
+            print(line + f" (hand std {s['std_s']:.2f}, median {s['median_s']:.1f})", flush=True)
         line = f"takers +{offset}, all three launches   "
         for policy in POLICIES:
             s = pooled(group[policy])
@@ -83,7 +83,7 @@ def main() -> int:
         print(line + ("   <- the model" if offset == default_offset else ""), flush=True)
     if args.server == 19:
         ref = reference_19()
-        print("rcssserver 19 (one run per policy)       " + "".join(f" | {p} {ref[p][0]:5.2f} s {100 * ref[p][1]:4.1f}%" for p in POLICIES))
+        print("rcssserver 19 (one run per policy)       " + "".join(f" | {p} {ref[p]['mean']:5.2f} s {100 * ref[p]['out']:4.1f}%" for p in POLICIES) + f" (hand std {ref['hand']['std']:.2f}, median {ref['hand']['median']:.1f})")
     print(json.dumps({"benchmark": "diagnostic_launch_timing", "diagnostic": True, "episodes_per_launch": args.episodes, "seed": args.seed, "wall_s": round(time.perf_counter() - t0, 1), "rows": rows}))
     return 0
 

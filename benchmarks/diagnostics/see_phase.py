@@ -48,11 +48,11 @@ SCHEDULES = ("model", "1", "2", "3", "4", "async")
 
 
 def reference_19() -> dict:
-    """The real rcssserver 19 figures, as ``benchmarks/fidelity.py`` compares them."""
+    """The real rcssserver 19 figures (mean, out, std, median, ... per policy), as ``benchmarks/fidelity.py`` compares them."""
     spec = importlib.util.spec_from_file_location("fidelity", Path(__file__).resolve().parents[1] / "fidelity.py")
     fidelity = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(fidelity)
-    return {policy: (ref["mean"], ref["out"]) for policy, ref in fidelity.REFERENCE_19.items()}
+    return fidelity.REFERENCE_19
 
 
 def episode_jobs(episodes: int, workers: int) -> list[tuple[int, list[int]]]:
@@ -97,7 +97,7 @@ def _per_player(schedule: str) -> bool:
 def summarise(durations: np.ndarray, endings: np.ndarray) -> dict:
     finished = endings != ENDED_LIMIT
     d = durations[finished] / 10.0
-    return {"episodes": int(len(durations)), "finished": int(finished.sum()), "mean_hold_finished_s": float(d.mean()), "sem_s": float(d.std(ddof=1) / np.sqrt(len(d))), "ended_out_of_finished": float((endings[finished] == ENDED_OUT).mean())}
+    return {"episodes": int(len(durations)), "finished": int(finished.sum()), "mean_hold_finished_s": float(d.mean()), "sem_s": float(d.std(ddof=1) / np.sqrt(len(d))), "std_s": float(d.std(ddof=1)), "median_s": float(np.median(d)), "ended_out_of_finished": float((endings[finished] == ENDED_OUT).mean())}
 
 
 def main() -> int:
@@ -127,7 +127,7 @@ def main() -> int:
         print(line, flush=True)
     if args.server == 19:
         ref = reference_19()
-        print(f"{'rcssserver 19 (synch_mode=1)':<26}" + "".join(f" {p} {ref[p][0]:5.2f} s {100 * ref[p][1]:4.1f}% |" for p in POLICIES))
+        print(f"{'rcssserver 19 (synch_mode=1)':<26}" + "".join(f" {p} {ref[p]['mean']:5.2f} s {100 * ref[p]['out']:4.1f}% |" for p in POLICIES))
     print(json.dumps({"benchmark": "diagnostic_see_phase", "diagnostic": True, "episodes": args.episodes, "seed": args.seed, "wall_s": round(time.perf_counter() - t0, 1), "rows": rows}))
     return 0
 

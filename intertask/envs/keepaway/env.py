@@ -124,7 +124,7 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
     ``synch_mode`` gives the noisy observation the see schedule of a
     synchronous-mode server run (``server::synch_mode=1``) started by
     keepaway.sh: each player keeps the visual phase it connected with, one
-    for the keepers and, a cycle later, one for the takers
+    for the keepers and, 40 pre-game thinks later, one for the takers
     (``perception.INIT_THINK_PHASE``).  keepaway.sh runs
     asynchronously by default (``False``); the rcssserver 19 reference numbers
     in the research notes were measured in synchronous mode.

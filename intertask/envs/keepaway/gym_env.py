@@ -16,9 +16,11 @@ also last 0 cycles: in asynchronous noisy runs (the default) a keeper
 decides twice in the cycle whose see arrives 50 ms late, first on its
 prediction and then on the see, as the benchmark players do; only the second
 decision's command is sent (``info["pre_see"]`` marks the first).  In
-synchronous noisy runs a keeper whose see arrives after the cycle's think
-decides on it once more, after the command it sent; that decision's command
-is never sent either, and ``info["pre_see"]`` marks it too.
+synchronous noisy runs a keeper in see phase 1, whose see arrives after the
+cycle's think, decides on it once more, after the command it sent; that
+decision's command is never sent either, and ``info["pre_see"]`` marks it
+too.  keepaway.sh's launch never puts a player in phase 1
+(``perception.INIT_THINK_PHASE``), so only a forced phase gives it.
 
 ```python
 import gymnasium as gym
@@ -108,7 +110,7 @@ this step applied), ``cycles`` (= the reward), ``elapsed_s`` (the step's
 simulated seconds), ``cycle`` (the world's clock), ``episode_cycles``
 (cycles since the episode started), ``smdp_reward``, ``pre_see`` (the
 pending decision's command is never sent: the first of two decisions in an
-asynchronous cycle, or one on a see after the think in a synchronous run).  At an episode's end
+asynchronous cycle, or one on a see after the think of a phase-1 player in a synchronous run).  At an episode's end
 also ``duration`` (cycles), ``ended`` (``"out"``, ``"taken"`` or
 ``"limit"``) and ``keeper_rewards`` (N,).  ``reset`` gives ``keeper``,
 ``cycle``, ``episode_cycles``, ``lead_in``, ``smdp_reward`` (-1),

@@ -137,13 +137,15 @@ def observed_distance(d, q):
 # The synchronous server reads messages only while it waits for the (done)s
 # of a think (Stadium::doSendThink, at 80, 180 and 280 ms), and a player's
 # visual counter starts at its (init) (VisualSenderPlayer's M_sendcnt, 0,
-# a see at every fourth tick): an init read at the think of A, B or C counts
-# from the tick after 80, 150 or 270 ms, which puts the player in phase 2, 4
-# or 3 (INIT_THINK_PHASE).  keepaway.sh launches the keepers together and
-# the takers 2 s later, and before kick-off the server thinks every 50 ms
-# (doSendThink sleeps 50 ms while time() <= 0), so the keepers share one
-# phase and the takers are read 40 thinks, one letter, later
-# (TAKER_LAUNCH_THINKS).  Phase 1 (a see in A; B's at 190 ms comes after B's
+# a see at every fourth tick): an init read at the think of A, B or C has
+# its first counted tick at 120, 190 or 300 ms and its first see at 230,
+# 300 or 120 ms, which puts the player in phase 2, 4 or 3
+# (INIT_THINK_PHASE).  keepaway.sh launches the keepers back to back (their
+# inits arrive within a few ms, inside one 50-ms pre-game think: assumed)
+# and the takers 2 s later, and before kick-off the server thinks every 50
+# ms (doSendThink sleeps 50 ms while time() <= 0), so the keepers share one
+# phase and the takers are read 40 thinks later, one think of the 3-cycle
+# pattern on (TAKER_LAUNCH_THINKS).  Phase 1 (a see in A; B's at 190 ms comes after B's
 # think and is used, one cycle stale, for C) cannot arise that way; it is
 # kept for the diagnostics that force it.
 SEE_FRESH = ((True, False, False), (True, False, True), (False, True, True), (True, True, False))  # phase 1..4 x A, B, C

@@ -52,8 +52,9 @@ began), and a keeper that never decided in an episode has nothing to update
 at its end.  In asynchronous noisy runs a keeper decides twice in the cycle
 whose see arrives late (``info["pre_see"]`` marks the first decision, whose
 command is never sent); the second turn then carries reward 0.  In
-synchronous noisy runs a keeper also decides on a see that arrives after the
-cycle's think, with a command that is never sent (also marked
+synchronous noisy runs a keeper in see phase 1 (only when a phase is forced:
+keepaway.sh's launch never gives it) also decides on a see that arrives
+after the cycle's think, with a command that is never sent (also marked
 ``info["pre_see"]``).  One caveat: the first transition of an episode also counts the
 lead-in cycles, which no action influenced (``info["lead_in"]`` at reset).
 With discounting per cycle, apply ``gamma ** reward``.  The native
