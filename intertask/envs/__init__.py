@@ -27,3 +27,18 @@ def _register_gymnasium() -> None:
 
 
 _register_gymnasium()
+
+# Server Job Scheduling (intertask.envs.sjs): job_types=2|4, the action mask in info["action_mask"]
+SJS_GYMNASIUM_ID = "intertask/ServerJobScheduling-v0"
+
+
+def _register_sjs_gymnasium() -> None:
+    try:
+        import gymnasium
+    except ImportError:
+        return
+    if SJS_GYMNASIUM_ID not in gymnasium.registry:
+        gymnasium.register(id=SJS_GYMNASIUM_ID, entry_point="intertask.envs.sjs.gym_env:ServerJobSchedulingEnv", nondeterministic=False)
+
+
+_register_sjs_gymnasium()
