@@ -35,6 +35,7 @@ and 2).  A bad file is refused with a one-line ``ValueError``.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import tomllib
@@ -42,7 +43,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import itertools
 
 HORIZON = 200  # the curves' domain is [0, HORIZON]: no job can take longer (200 jobs, one per timestep)
 
