@@ -39,8 +39,6 @@ def _reference_episode(types, initial, arrivals, width, ranges, utility, pick):
         i = next(i for i, (_, _, j) in enumerate(queue) if j == oldest[b])
         jt, created, _ = queue.pop(i)
         reward = utility[jt, k + 1 - created]
-        after = counts.copy()
-        after[b] -= 1
         if k < arrivals:
             queue.append((int(types[initial + k]), k + 1, initial + k))
         out.append((counts, b, reward))
