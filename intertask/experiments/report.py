@@ -11,14 +11,13 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from intertask.experiments.spec import validate
-from intertask.experiments.stats import condition_table
-from intertask.experiments.store import DB_NAME, ResultsStore
+from intertask.experiments.stats import condition_table, finite_or_none
+from intertask.experiments.store import ResultsStore, StoreError
 
 
 def _fmt_p(p: float) -> str:
@@ -34,16 +33,22 @@ def _fmt_h(s) -> str:
 
 
 def load(out_dir):
-    path = Path(out_dir) / DB_NAME
-    if not path.exists():
-        raise FileNotFoundError(f"no results in {out_dir} (expected {path}); run the experiment first")
-    with ResultsStore(out_dir) as store:
+    """(spec, rows) of an experiment directory; nothing is written to its store."""
+    with ResultsStore(out_dir, readonly=True) as store:
         spec_json = store.spec_json()
         rows = store.rows()
+        path = store.path
     if spec_json is None:
-        raise FileNotFoundError(f"{path} has no experiment spec recorded")
-    d = json.loads(spec_json)
-    return validate(d["spec"], d["quick"]), rows
+        raise StoreError(f"{path} has no experiment spec recorded (was the run stopped before its first trial?)")
+    try:
+        d = json.loads(spec_json)
+        raw, quick = d["spec"], d["quick"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise StoreError(f"{path} is damaged: its recorded spec cannot be read ({exc})") from None
+    try:
+        return validate(raw, quick), rows
+    except ValueError as exc:
+        raise StoreError(f"the spec recorded in {path} is not valid: {exc}") from None
 
 
 def make_report(out_dir, write: bool = True) -> str:
@@ -82,10 +87,13 @@ def make_report(out_dir, write: bool = True) -> str:
             lines.append("")
     text = "\n".join(lines)
     if write:
-        (out / "report.md").write_text(text + "\n")
-        _write_csv(out / "results.csv", rows, spec)
-        _plot_times(out / "times.png", tables, spec)
-        _plot_curves(out / "curves.png", rows, spec)
+        try:
+            (out / "report.md").write_text(text + "\n")
+            _write_csv(out / "results.csv", rows, spec)
+            _plot_times(out / "times.png", tables, spec)
+            _plot_curves(out / "curves.png", rows, spec)
+        except OSError as exc:  # the results stay in the store: say which file could not be written
+            raise ValueError(f"cannot write the report: {exc.filename or out}: {exc.strerror or exc}") from None
     return text
 
 
@@ -149,17 +157,18 @@ def table_rows(out_dir) -> list[dict]:
     for thr in spec.thresholds:
         for e in condition_table(rows, spec.conditions, thr, spec.max_target_hours):
             out.append({
-                "threshold_s": thr,
+                "threshold_s": finite_or_none(thr),
                 "condition": e["condition"],
                 "source_episodes": e["source_episodes"],
                 "trials": e["trials"],
                 "unreached": e["unreached"],
-                "target_hours_mean": e["target"].mean,
-                "target_hours_sem": e["target"].sem,
-                "total_hours_mean": e["total"].mean,
-                "total_hours_sem": e["total"].sem,
-                "p_target": None if math.isnan(e["p_target"]) else e["p_target"],
-                "p_total": None if math.isnan(e["p_total"]) else e["p_total"],
+                # a row with no trials has no mean, and JSON has no NaN: null
+                "target_hours_mean": finite_or_none(e["target"].mean),
+                "target_hours_sem": finite_or_none(e["target"].sem),
+                "total_hours_mean": finite_or_none(e["total"].mean),
+                "total_hours_sem": finite_or_none(e["total"].sem),
+                "p_target": finite_or_none(e["p_target"]),
+                "p_total": finite_or_none(e["p_total"]),
                 "quick": spec.quick,
             })
     return out

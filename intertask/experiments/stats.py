@@ -20,6 +20,14 @@ import numpy as np
 from scipy import stats
 
 
+def finite_or_none(x):
+    """``x`` as a float, or None where it is NaN or infinite (JSON has neither: ``--json`` prints null)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
 @dataclass
 class Summary:
     n: int
