@@ -35,14 +35,16 @@ def positive_float(name: str):
 
 
 def field(text):
-    """``--field``: one side in metres (``20``) or ``LENGTHxWIDTH`` (``25x20``)."""
-    parts = text.lower().replace("x", ",").split(",")
+    """``--field``: one side in metres (``20``) or ``LENGTHxWIDTH`` (``25x20``), each a finite number > 0."""
+    usage = f"--field takes a side in metres (20) or LENGTHxWIDTH (25x20), got {text!r}"
+    parts = text.strip().lower().replace("x", ",").split(",")
+    if len(parts) > 2:
+        raise argparse.ArgumentTypeError(usage)
     try:
-        vals = [float(x) for x in parts if x.strip()]
+        vals = [float(x) for x in parts]  # an empty part ('25x') is refused here, not read as 25
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--field takes a side in metres (20) or LENGTHxWIDTH (25x20), got {text!r}") from None
-    if len(vals) == 1:
-        return vals[0]
-    if len(vals) == 2:
-        return tuple(vals)
-    raise argparse.ArgumentTypeError(f"--field takes a side in metres (20) or LENGTHxWIDTH (25x20), got {text!r}")
+        raise argparse.ArgumentTypeError(usage) from None
+    bad = [x for x in vals if not math.isfinite(x) or x <= 0]
+    if bad:
+        raise argparse.ArgumentTypeError(f"--field sides must be finite numbers of metres > 0, got {text!r}")
+    return vals[0] if len(vals) == 1 else tuple(vals)
