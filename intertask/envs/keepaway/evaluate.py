@@ -10,16 +10,20 @@ workers.
 from __future__ import annotations
 
 import math
-import os
 import time
+from contextlib import closing
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from intertask._pool import cap_workers, imap
 from intertask.envs.keepaway.core import ENDED_LIMIT, ENDED_OUT, ENDED_TAKEN
 from intertask.envs.keepaway.env import Keepaway, make_task_config
 
 EPISODES_PER_WORLD = 100
+# A bound on one command's work: at about 1,000 episodes per core-second this is days on one core,
+# and the list of worlds it needs still fits in memory; a larger count cannot finish in a useful time.
+MAX_EPISODES = 10**9
 
 
 @dataclass
@@ -128,8 +132,9 @@ class EvalResult:
             "n_out": int(np.sum(self.ended == ENDED_OUT)),
             "n_taken": int(np.sum(self.ended == ENDED_TAKEN)),
             "n_limit": self.n_limit,
-            "mean_hold_finished_s": round(self.mean_finished_hold_s, 4),
-            "ended_out_of_finished": round(self.ended_out_of_finished, 4),
+            # nothing finished: no mean, and JSON has no NaN
+            "mean_hold_finished_s": _round_or_none(self.mean_finished_hold_s, 4),
+            "ended_out_of_finished": _round_or_none(self.ended_out_of_finished, 4),
             "sim_hours": round(self.sim_hours, 4),
             "sim_cycles": int(self.sim_cycles),
             "wall_s": round(self.wall_s, 3),
@@ -150,7 +155,9 @@ class EvalResult:
             f"  ended         {100 * d['ended_out']:.1f}% ball out, {100 * d['ended_taken']:.1f}% taken"
             + (f", {d['n_limit']} at the {self.extra.get('max_episode_s', '')} s episode limit" if d["n_limit"] else ""),
         ]
-        if d["n_limit"]:
+        if d["n_limit"] and d["mean_hold_finished_s"] is None:
+            lines.append("  finished      no episode ended by the rules")
+        elif d["n_limit"]:
             lines.append(
                 f"  finished      {d['episodes'] - d['n_limit']} episodes ended by the rules: {d['mean_hold_finished_s']:.2f} s mean, "
                 f"{100 * d['ended_out_of_finished']:.1f}% ball out"
@@ -160,6 +167,10 @@ class EvalResult:
             f"  wall time     {d['wall_s']:.2f} s ({d['cycles_per_wall_s']} cycles/s, {self.workers} worker(s))",
         ]
         return "\n".join(lines)
+
+
+def _round_or_none(x: float, digits: int):
+    return round(x, digits) if math.isfinite(x) else None
 
 
 def _episodes_per_world(episodes: int, worlds: int) -> list[int]:
@@ -191,14 +202,19 @@ def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, serv
         raise ValueError(f"the number of episodes must be a positive integer, got {episodes!r}")
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if episodes > MAX_EPISODES:
+        raise ValueError(
+            f"--episodes {episodes} is more than this command can play ({MAX_EPISODES:,} at most, already days "
+            f"of compute on one core); split the run"
+        )
     p, cfg = make_task_config(keepers, takers, field, server, turnover, observation, synch_mode=synch_mode, possession_radius=possession_radius)  # validate before any work
-    if workers is None or workers == 0:
-        workers = os.cpu_count() or 1
-    if not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if workers is not None and (not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 0):
+        raise ValueError(f"workers must be a non-negative integer (0: all cores), got {workers!r}")
     if worlds is None:
         worlds = max(1, math.ceil(episodes / EPISODES_PER_WORLD))
     counts = _episodes_per_world(int(episodes), int(worlds))
+    # more processes than worlds or cores only cost start-up time and memory
+    workers = cap_workers(workers, len(counts))
     # chunks of worlds, so that a progress bar can move
     chunk = max(1, len(counts) // max(1, 4 * workers))
     jobs = [(w0, counts[w0 : w0 + chunk]) for w0 in range(0, len(counts), chunk)]
@@ -206,18 +222,14 @@ def evaluate(keepers=3, takers=2, policy="hand", episodes=1000, field=20.0, serv
     t0 = time.perf_counter()
     bar = _progress_bar(episodes, progress, f"{keepers}v{takers} {policy}")
     results = []
-    if workers == 1:
-        for w0, c in jobs:
-            results.append(_play_worlds(*args, w0, c))
-            bar.update(sum(c))
-    else:
-        from joblib import Parallel, delayed
-
-        par = Parallel(n_jobs=int(workers), return_as="generator")
-        for (w0, c), r in zip(jobs, par(delayed(_play_worlds)(*args, w0, c) for w0, c in jobs)):
-            results.append(r)
-            bar.update(sum(c))
-    bar.close()
+    try:
+        # in the order of the jobs (the same episodes for any number of workers); stopped on Ctrl-C or an error
+        with closing(imap(_play_worlds, [(*args, w0, c) for w0, c in jobs], workers, ordered=True)) as played:
+            for (w0, c), r in zip(jobs, played):
+                results.append(r)
+                bar.update(sum(c))
+    finally:
+        bar.close()
     wall = time.perf_counter() - t0
     durations = np.concatenate([d for r in results for d in r[0]])
     ended = np.concatenate([t for r in results for t in r[1]])

@@ -1,0 +1,148 @@
+"""A process pool that stops everything it started: on Ctrl-C, on an error, and when its parent dies.
+
+joblib's loky pool keeps its workers for reuse after a call, and a parent
+interrupted while it iterates over results only abandons them: the workers go
+on computing, and a parent killed with SIGTERM or SIGKILL leaves them as
+orphans.  :func:`imap` is what the commands need instead:
+
+* results are yielded as they come (``ordered=True``: in the order of the
+  jobs), so the caller can commit each one at once;
+* when the caller stops iterating -- it returned, raised, or was interrupted
+  (KeyboardInterrupt) -- the workers are terminated and reaped before the
+  exception goes on, so nothing it started keeps running;
+* each worker asks the kernel to kill it when its parent dies (Linux
+  ``PR_SET_PDEATHSIG``) and also watches its parent from a thread (every
+  other system), so SIGTERM or SIGKILL of the parent leaves no orphan;
+* workers ignore SIGINT: a Ctrl-C at a terminal reaches the whole process
+  group, and the parent alone decides (no traceback from each worker);
+* the number of workers is capped to the jobs and the usable cores.
+
+Workers are started with ``spawn`` (fresh interpreters: no forked threads or
+locks of the parent), as loky does.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
+
+TERMINATE_GRACE_S = 2.0  # after SIGTERM, a worker still alive this long later gets SIGKILL
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_workers(workers: int | None, jobs: int) -> int:
+    """``workers`` (None or 0: all usable cores) capped to the jobs and the usable cores; at least 1."""
+    n = usable_cores() if not workers else int(workers)
+    return max(1, min(n, jobs, usable_cores()))
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: ignore Ctrl-C, and end when the parent ends."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            PR_SET_PDEATHSIG = 1
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the thread below still watches
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the line above took effect
+        os._exit(1)
+
+    def watch():
+        # Compiled code keeps the GIL, so this runs between jobs at the latest; PDEATHSIG is the prompt path.
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="intertask-parent-watch", daemon=True).start()
+
+
+@contextmanager
+def _sigint_ignored_while_spawning():
+    """SIGINT ignored in this process while it starts workers, so that they start with it ignored.
+
+    A worker's initializer runs only after its interpreter has started and imported the parent's main
+    module, and a Ctrl-C in that time would print a KeyboardInterrupt traceback from the worker.  An
+    ignored signal stays ignored across ``exec`` (a handler does not), and Python keeps it so.  A Ctrl-C
+    in this short window is lost; the next one is not.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _terminate(executor: ProcessPoolExecutor) -> None:
+    """Kill the executor's workers (SIGTERM, then SIGKILL after a grace period) and reap them."""
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    deadline = time.monotonic() + TERMINATE_GRACE_S
+    for p in procs:
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+    executor.shutdown(wait=False, cancel_futures=True)
+
+
+def imap(fn: Callable, jobs: Iterable[tuple], workers: int, ordered: bool = True) -> Iterator:
+    """``fn(*job)`` for each job, on ``workers`` processes, yielded as they finish (see the module docstring).
+
+    ``fn`` must be importable by name (a module-level function).  With one worker the jobs run here, in
+    this process, one after the other.  An exception of a job is raised here, after the other workers
+    were stopped.  A caller that may stop iterating early (an exception of its own) should close the
+    generator at once -- ``with contextlib.closing(imap(...)) as results:`` -- so that the workers are
+    stopped then, not when the generator is garbage-collected.
+    """
+    jobs = list(jobs)
+    n = cap_workers(workers, len(jobs))
+    if n == 1:
+        for job in jobs:
+            yield fn(*job)
+        return
+    executor = ProcessPoolExecutor(
+        max_workers=n, mp_context=multiprocessing.get_context("spawn"), initializer=_die_with_parent, initargs=(os.getpid(),)
+    )
+    finished_cleanly = False
+    try:
+        with _sigint_ignored_while_spawning():
+            futures = [executor.submit(fn, *job) for job in jobs]  # the workers start here, one per submit
+        if ordered:
+            for fut in futures:
+                yield fut.result()
+        else:
+            pending = set(futures)
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    yield fut.result()
+        finished_cleanly = True
+    finally:
+        if finished_cleanly:
+            executor.shutdown(wait=True)
+        else:  # interrupted, an error, or the caller stopped early: stop every worker now
+            _terminate(executor)
