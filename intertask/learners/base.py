@@ -27,10 +27,12 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
+from intertask._npz import json_entry, read_npz
 from intertask.learners.spec import TaskSpec, check_state
 
 FORMAT_VERSION = 1
@@ -52,6 +54,34 @@ def check_hyperparameters(alpha, gamma, lam, epsilon, min_trace=None):
         raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
     if min_trace is not None and not 0.0 <= min_trace < 1.0:
         raise ValueError(f"min_trace must be in [0, 1), got {min_trace}")
+
+
+def is_whole(x) -> bool:
+    """A finite whole number (``20`` or ``20.0``; not ``True``, ``"20"``, ``inf`` or ``nan``)."""
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool) and math.isfinite(x) and int(x) == x
+
+
+def memory_limit_bytes() -> int:
+    """The machine's physical memory: a learner larger than it can never be trained here."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):  # pragma: no cover - no sysconf: a generous fixed bound
+        return 64 << 30
+
+
+def check_memory(what: str, n_bytes: float) -> None:
+    """Refuse, before allocating, a learner whose arrays would not fit in this machine's memory.
+
+    Without it, an option such as ``memory_size = 100000000000`` asks numpy for 800 GB, which either
+    fails with a MemoryError deep in the constructor or, with lazy allocation, succeeds and is killed
+    later by the operating system.
+    """
+    limit = memory_limit_bytes()
+    if n_bytes > limit:
+        raise ValueError(
+            f"{what} would need {n_bytes / 2**30:,.1f} GiB of memory, more than this machine's {limit / 2**30:,.1f} GiB; "
+            f"choose smaller sizes"
+        )
 
 
 def agent_weight_sets(n_agents: int, shared_weights: bool) -> np.ndarray:
@@ -160,12 +190,20 @@ class Learner:
 
     @staticmethod
     def read_file(path) -> tuple[dict, dict]:
-        """(metadata, arrays) of a weight file, without pickle."""
-        with np.load(path, allow_pickle=False) as f:
-            if _META_KEY not in f.files:
-                raise ValueError(f"{path} is not an intertask learner file (no metadata)")
-            meta = json.loads(str(f[_META_KEY][()]))
-            arrays = {k: f[k] for k in f.files if k != _META_KEY}
+        """(metadata, arrays) of a weight file, without pickle.
+
+        Raises FileNotFoundError when there is no such file and ValueError, naming the file and the
+        problem, for anything that is not a learner file: not an npz archive (random bytes, a renamed
+        text file), a truncated or damaged archive, an array that is not plain numbers (a pickled
+        object array is refused, never loaded), missing or malformed metadata.
+        """
+        arrays = read_npz(path, "learner file")
+        meta = json_entry(arrays, _META_KEY, path, "learner file")
+        if not isinstance(meta.get("kind"), str):
+            raise ValueError(f"{path} is not an intertask learner file (its metadata name no learner kind)")
+        for name, a in arrays.items():
+            if a.dtype.kind not in "fiub":
+                raise ValueError(f"{path}: array {name!r} holds {a.dtype} values, not numbers")
         return meta, arrays
 
     def load(self, path, check_hyperparameters: bool = True) -> "Learner":
@@ -173,7 +211,9 @@ class Learner:
 
         Raises ValueError, naming the entries that differ, when the file was
         written by another kind of learner, for another task, with other sizes
-        or (unless ``check_hyperparameters=False``) other hyper-parameters.
+        or (unless ``check_hyperparameters=False``) other hyper-parameters, and
+        when a weight is NaN or infinite.  Every array is checked before any is
+        copied in: a file that is refused leaves the learner as it was.
         """
         meta, arrays = self.read_file(path)
         mine = self.metadata()
@@ -185,36 +225,69 @@ class Learner:
         diff = _differences(mine, meta, keys)
         if diff:
             raise ValueError(f"{path} does not match this learner: " + "; ".join(diff))
+        checked = {}
         for name in self._weight_fields:
             target = getattr(self.kernel, name)
             if name not in arrays:
                 raise ValueError(f"{path} lacks the array {name!r}")
-            if arrays[name].shape != target.shape:
+            a = arrays[name]
+            if a.shape != target.shape:
                 raise ValueError(
-                    f"{path}: array {name!r} has shape {arrays[name].shape}, "
+                    f"{path}: array {name!r} has shape {a.shape}, "
                     f"learner expects {target.shape}"
                 )
-            target[...] = arrays[name]
+            if not np.isfinite(a).all():
+                raise ValueError(f"{path}: array {name!r} holds NaN or infinite weights")
+            checked[name] = a
+        for name, a in checked.items():  # nothing below can fail: shapes and values were checked
+            getattr(self.kernel, name)[...] = a
         self.reset_episodes()
         return self
 
     @classmethod
     def from_file(cls, path) -> "Learner":
-        """A new learner built from a file's metadata, with the file's weights."""
-        meta, _ = cls.read_file(path)
+        """A new learner built from a file's metadata, with the file's weights.
+
+        The metadata are checked before anything is built from them: a missing entry, a value of the
+        wrong type, or sizes that the file's own arrays contradict (``n_agents`` of a billion beside
+        weights for three) are refused with a ValueError naming the file, before any allocation.
+        """
+        meta, arrays = cls.read_file(path)
         if meta.get("kind") != cls.kind:
             raise ValueError(f"{path} holds a {meta.get('kind')!r} learner, not {cls.kind!r}")
-        spec = TaskSpec(
-            name=meta["task"],
-            variable_names=tuple(meta["variable_names"]),
-            tile_widths=tuple(meta["tile_widths"]),
-            max_values=tuple(meta["max_values"]),
-            min_values=tuple(meta["min_values"]),
-            n_actions=meta["n_actions"],
-            n_agents=meta["n_agents"],
-        )
-        kwargs = {k: meta[k] for k in cls._constructor_keys()}
-        return cls(spec, **kwargs).load(path)
+        needed = ["task", "variable_names", "max_values", "min_values", "n_actions", "n_agents", *cls._constructor_keys()]
+        missing = [k for k in needed if k not in meta]
+        if missing:
+            raise ValueError(f"{path} is not a complete {cls.kind} learner file: its metadata lack {', '.join(missing)}")
+        for k in ("n_actions", "n_agents"):
+            if not isinstance(meta[k], int) or isinstance(meta[k], bool) or meta[k] < 1:
+                raise ValueError(f"{path}: metadata {k} must be a positive whole number, got {meta[k]!r}")
+        # Every weight array has one row per weight set: check the sizes against the arrays actually there.
+        sets = 1 if meta.get("shared_weights") else meta["n_agents"]
+        for name in cls._weight_fields:
+            a = arrays.get(name)
+            if a is None:
+                raise ValueError(f"{path} lacks the array {name!r}")
+            if a.ndim < 1 or a.shape[0] != sets:
+                raise ValueError(
+                    f"{path}: array {name!r} has shape {a.shape}, but the metadata say {sets} weight set(s) "
+                    f"(n_agents {meta['n_agents']}, shared_weights {bool(meta.get('shared_weights'))})"
+                )
+        try:
+            spec = TaskSpec(
+                name=meta["task"],
+                variable_names=tuple(meta["variable_names"]),
+                tile_widths=tuple(meta["tile_widths"]),
+                max_values=tuple(meta["max_values"]),
+                min_values=tuple(meta["min_values"]),
+                n_actions=meta["n_actions"],
+                n_agents=meta["n_agents"],
+            )
+            kwargs = {k: meta[k] for k in cls._constructor_keys()}
+            learner = cls(spec, **kwargs)
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise ValueError(f"{path}: its metadata do not describe a valid {cls.kind} learner ({exc})") from None
+        return learner.load(path)
 
     @classmethod
     def _constructor_keys(cls) -> tuple[str, ...]:

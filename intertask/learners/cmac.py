@@ -42,9 +42,9 @@ import numpy as np
 from numba import njit
 
 from intertask.learners import linear_sarsa
-from intertask.learners.base import agent_weight_sets, check_hyperparameters
+from intertask.learners.base import agent_weight_sets, check_hyperparameters, check_memory
 from intertask.learners.spec import TaskSpec
-from intertask.learners.tile_coding import block_of, make_layout, quantize
+from intertask.learners.tile_coding import block_of, linear_learner_bytes, make_layout, quantize
 
 
 class CMACKernel(NamedTuple):
@@ -190,6 +190,9 @@ class CMACSarsa(linear_sarsa.LinearLearner):
         self.shared_weights = bool(shared_weights)
         n_sets = 1 if shared_weights else self.spec.n_agents
         J = layout["num_tilings"]
+        check_memory(f"a CMAC learner with {n_weights:,} weights per weight set",
+                     linear_learner_bytes(self.spec.n_agents, n_sets, self.spec.n_actions, self.spec.n_vars,
+                                          2, J, J * self.spec.n_vars, n_weights, lam))
         arrays = linear_sarsa.allocate(self.spec.n_agents, n_sets, self.spec.n_actions,
                                        self.spec.n_vars, 2, J, J * self.spec.n_vars,
                                        n_weights, gamma, lam, min_trace)

@@ -75,7 +75,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from intertask.learners.base import Learner, agent_weight_sets, check_hyperparameters
+from intertask.learners.base import Learner, agent_weight_sets, check_hyperparameters, check_memory, is_whole
 from intertask.learners.policy import argmax_random_ties, epsilon_greedy
 from intertask.learners.spec import TaskSpec
 from intertask.rng import uniform01, world_seeds
@@ -321,15 +321,15 @@ class NeuralSarsa(Learner):
                     f"{PAPER_HIDDEN}); pass n_hidden"
                 )
             n_hidden = PAPER_HIDDEN[spec.n_vars]
-        if int(n_hidden) != n_hidden or n_hidden < 1:
+        if not is_whole(n_hidden) or n_hidden < 1:
             raise ValueError(f"n_hidden must be a positive integer, got {n_hidden!r}")
-        if int(extra_outputs) != extra_outputs or extra_outputs < 0:
+        if not is_whole(extra_outputs) or extra_outputs < 0:
             raise ValueError(f"extra_outputs must be a non-negative integer, got {extra_outputs!r}")
         if input_scaling not in INPUT_SCALINGS:
             raise ValueError(f"input_scaling must be one of {INPUT_SCALINGS}, got {input_scaling!r}")
         if not (isinstance(init_range, (int, float)) and 0 <= init_range < math.inf):
             raise ValueError(f"init_range must be a non-negative number, got {init_range!r}")
-        if int(seed) != seed or seed < 0:
+        if not is_whole(seed) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         self.n_hidden, self.extra_outputs = int(n_hidden), int(extra_outputs)
         self.input_scaling, self.init_range, self.seed = input_scaling, float(init_range), int(seed)
@@ -345,6 +345,8 @@ class NeuralSarsa(Learner):
         N, I, H = spec.n_agents, spec.n_vars, self.n_hidden
         O = spec.n_actions + self.extra_outputs
         S = 1 if shared_weights else N
+        per_net = H * I + H + O * H + O  # weights of one network; each agent has traces of the same size
+        check_memory(f"a {I}-{H}-{O} network", 8.0 * (S * per_net + N * (per_net + 2 * I + H + O)))
         W1, b1 = np.zeros((S, H, I)), np.zeros((S, H))
         W2, b2 = np.zeros((S, O, H)), np.zeros((S, O))
         _init_weights(W1, b1, W2, b2, self.init_range, world_seeds(self.seed, S))

@@ -64,9 +64,9 @@ import numpy as np
 from numba import njit
 
 from intertask.learners import linear_sarsa
-from intertask.learners.base import agent_weight_sets, check_hyperparameters
+from intertask.learners.base import agent_weight_sets, check_hyperparameters, check_memory, is_whole
 from intertask.learners.spec import TaskSpec
-from intertask.learners.tile_coding import block_of, make_layout
+from intertask.learners.tile_coding import block_of, linear_learner_bytes, make_layout
 
 SPREADS = {"sumsq": 0, "sum": 1, "count": 2}
 
@@ -268,7 +268,7 @@ class RBFSarsa(linear_sarsa.LinearLearner):
         check_hyperparameters(alpha, gamma, lam, epsilon, min_trace)
         if not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
             raise ValueError(f"sigma must be a positive number (tile widths), got {sigma!r}")
-        if int(radius) != radius or radius < 0:
+        if not is_whole(radius) or radius < 0:
             raise ValueError(f"radius must be a non-negative integer, got {radius!r}")
         if spread not in SPREADS:
             raise ValueError(f"spread must be one of {sorted(SPREADS)}, got {spread!r}")
@@ -283,6 +283,11 @@ class RBFSarsa(linear_sarsa.LinearLearner):
         J = layout["num_tilings"]
         n_g = (2 * radius + 1) * J  # Gaussians per variable
         n_active = n_g * self.spec.n_vars
+        n_sets = 1 if shared_weights else n_agents_
+        check_memory(f"an RBF learner with {n_weights:,} weights per weight set",
+                     linear_learner_bytes(n_agents_, n_sets, self.spec.n_actions, self.spec.n_vars,
+                                          2 * radius + 2, J, n_active, n_weights, lam)
+                     + 8.0 * n_g + 8.0 * n_agents_ * ((2 * radius + 3) * J + 8 + (n_g + 7) // 8))
         arrays = linear_sarsa.allocate(n_agents_, 1 if shared_weights else n_agents_,
                                        self.spec.n_actions, self.spec.n_vars, 2 * radius + 2,
                                        J, n_active, n_weights, gamma, lam, min_trace)

@@ -58,6 +58,7 @@ import math
 import numpy as np
 from numba import njit
 
+from intertask.learners.base import is_whole
 from intertask.rng import mix64
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -141,14 +142,24 @@ def tile_centre(width: float, j: int, t: int, num_tilings: int) -> float:
     return width * (t + j / num_tilings + 0.5)
 
 
+def linear_learner_bytes(n_agents: int, n_sets: int, n_actions: int, n_vars: int, n_blk: int,
+                         num_tilings: int, n_active: int, n_weights: int, lam: float) -> float:
+    """Bytes of the arrays :func:`intertask.learners.linear_sarsa.allocate` makes (checked before it runs)."""
+    per_agent = (n_actions * n_vars * n_blk * 8 + 2 * n_vars * n_blk * num_tilings * 8
+                 + n_vars * n_blk * 8 + n_actions * 8)
+    if lam > 0:  # a trace slot per weight, and at most 202 decisions' worth of active traces
+        per_agent += n_weights * 4 + n_active * 202 * 16
+    return float(n_sets) * n_weights * 8 + float(n_agents) * per_agent
+
+
 def make_layout(spec, num_tilings: int, memory: str, memory_size: int,
                 radius: int = 0) -> dict:
     """Layout fields for a kernel, from a :class:`~intertask.learners.spec.TaskSpec`.
 
     Returns the fields plus ``n_weights`` (memory length per weight set).
     """
-    if int(num_tilings) != num_tilings or num_tilings < 1:
-        raise ValueError(f"num_tilings must be a positive integer, got {num_tilings}")
+    if not is_whole(num_tilings) or num_tilings < 1:
+        raise ValueError(f"num_tilings must be a positive integer, got {num_tilings!r}")
     num_tilings = int(num_tilings)
     if memory not in ("hashed", "dense"):
         raise ValueError(f"memory must be 'hashed' or 'dense', got {memory!r}")
@@ -162,8 +173,8 @@ def make_layout(spec, num_tilings: int, memory: str, memory_size: int,
     origin = int(lo.min())
     n_tiles = int((hi - origin).max() + 1)
     if memory == "hashed":
-        if int(memory_size) != memory_size or memory_size < num_tilings:
-            raise ValueError(f"memory_size must be an integer >= num_tilings, got {memory_size}")
+        if not is_whole(memory_size) or memory_size < num_tilings:
+            raise ValueError(f"memory_size must be an integer >= num_tilings, got {memory_size!r}")
         memory_size = int(memory_size)
         if memory_size % num_tilings:
             raise ValueError(

@@ -124,15 +124,23 @@ class Replay:
 
     @classmethod
     def load(cls, path) -> "Replay":
+        """A replay written by :meth:`save`; a ValueError naming the file for anything else (never pickle)."""
+        from intertask._npz import json_entry, read_npz
+
         path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"replay file {path} does not exist")
-        with np.load(path, allow_pickle=False) as f:
-            if "__replay__" not in f.files:
-                raise ValueError(f"{path} is not an intertask replay (no __replay__ metadata)")
-            meta = json.loads(str(f["__replay__"][()]))
-            arrays = {k: f[k] for k in _ARRAYS}
-        return cls(**meta, **arrays)
+        arrays = read_npz(path, "replay file")
+        meta = json_entry(arrays, "__replay__", path, "replay file")
+        missing = [k for k in _ARRAYS if k not in arrays]
+        if missing:
+            raise ValueError(f"{path} is not a complete replay file: it lacks the array(s) {', '.join(missing)}")
+        names = {f.name for f in fields(cls)} - set(_ARRAYS)
+        if set(meta) != names:
+            wrong = sorted(set(meta) ^ names)
+            raise ValueError(f"{path} is not a replay file of this version (metadata entries differ: {', '.join(wrong)})")
+        try:
+            return cls(**meta, **{k: arrays[k] for k in _ARRAYS})
+        except (TypeError, ValueError, IndexError) as exc:
+            raise ValueError(f"{path} is not a valid replay file ({exc})") from None
 
     def to_json_dict(self, digits: int = 2) -> dict:
         """The compact form the HTML player embeds (positions rounded to ``digits`` decimals)."""
@@ -176,16 +184,9 @@ def load_learner(path):
     from intertask.learners.base import Learner
 
     p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"learner file {p} does not exist")
-    if not p.is_file():
-        raise ValueError(f"learner file {p} is not a file")
-    try:
-        meta, _ = Learner.read_file(p)
-    except Exception as exc:  # not an npz archive, a truncated file, no metadata ...
-        raise ValueError(f"{p} is not an intertask learner file ({exc})") from None
+    meta, _ = Learner.read_file(p)  # FileNotFoundError / ValueError naming the file and what is wrong with it
     kind = meta.get("kind")
-    if kind not in LEARNERS:
+    if not isinstance(kind, str) or kind not in LEARNERS:
         raise ValueError(f"{p} holds a learner of unknown kind {kind!r}; known kinds: {', '.join(sorted(LEARNERS))}")
     return LEARNERS[kind].from_file(p)
 
@@ -211,7 +212,7 @@ def _learner_policy(learner, task: Keepaway, seed: int) -> Callable[[int, np.nda
 
 
 def _policy_function(policy, task: Keepaway, seed: int) -> tuple[Callable[[int, np.ndarray], int], str]:
-    from intertask.envs.keepaway.players import hand_coded_action
+    from intertask.envs.keepaway.policies import hand_coded_action
     from intertask.rng import randint
 
     N, M = task.keepers, task.takers
