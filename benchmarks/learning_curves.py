@@ -22,7 +22,7 @@ from intertask.experiments.trial import time_to_threshold
 
 def one_trial(n, m, field, fa, hours, seed, server, observation, turnover, possession_radius=None):
     from intertask.envs.keepaway.env import Keepaway
-    from intertask.experiments.training import CYCLES_PER_HOUR, Trainer, make_learner
+    from intertask.envs.keepaway.training import CYCLES_PER_HOUR, Trainer, make_learner
 
     task = Keepaway(n, m, field=field, server=server, turnover=turnover, policy="external", seed=seed, observation=observation, possession_radius=possession_radius)
     tr = Trainer(task, make_learner(fa, task, seed=seed), seed)
@@ -54,7 +54,7 @@ def main():
     args = ap.parse_args()
     from joblib import Parallel, delayed
 
-    from intertask.experiments.training import EpisodeLog
+    from intertask.envs.keepaway.training import EpisodeLog
 
     checkpoints = [float(h) for h in args.checkpoints.split(",") if float(h) <= args.hours + 1e-9]
     thresholds = [float(t) for t in args.thresholds.split(",") if t]

@@ -17,7 +17,7 @@ import time
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from intertask.envs.keepaway.env import Keepaway  # noqa: E402
-from intertask.experiments.training import CYCLES_PER_HOUR, Trainer, make_learner  # noqa: E402
+from intertask.envs.keepaway.training import CYCLES_PER_HOUR, Trainer, make_learner  # noqa: E402
 from intertask.experiments.trial import time_to_threshold  # noqa: E402
 
 

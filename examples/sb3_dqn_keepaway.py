@@ -13,7 +13,7 @@ reference lines.
   reward is scaled to seconds (x 0.1) and the observation by the state
   variables' ranges for the network.  DQN discounts per *decision*
   (``gamma`` = 0.99), not per cycle.
-* Sarsa: ``intertask.experiments.training.train_keepaway`` -- one CMAC
+* Sarsa: ``intertask.envs.keepaway.training.train_keepaway`` -- one CMAC
   Sarsa(lambda) learner per keeper in the compiled training loop, the
   benchmark's setting.
 
@@ -120,7 +120,7 @@ def evaluate_sb3(model, keepers, takers, field, episodes, seed):
 def evaluate_sarsa(learner, keepers, takers, field, episodes, seed):
     """Mean hold time (s) of the Sarsa keepers acting greedily (no exploration, no learning)."""
     from intertask.envs.keepaway.env import Keepaway
-    from intertask.experiments.training import Trainer
+    from intertask.envs.keepaway.training import Trainer
 
     task = Keepaway(keepers, takers, field=field, policy="external", seed=seed)
     trainer = Trainer(task, learner, seed, learn=False)
@@ -152,7 +152,7 @@ def main():
     n, m = args.keepers, args.takers
 
     from intertask.envs.keepaway.env import Keepaway
-    from intertask.experiments.training import train_keepaway
+    from intertask.envs.keepaway.training import train_keepaway
 
     print(f"{args.algo.upper()} on {n}v{m} Keepaway for {args.hours:g} simulated hours ...", flush=True)
     h_sb3, hold_sb3, wall_sb3, steps, model = train_sb3(args.algo, n, m, args.field, args.hours, args.seed)

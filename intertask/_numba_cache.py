@@ -3,8 +3,11 @@
 numba keys a cached function on the file that defines it, not on the files
 of the functions it calls, so an edit to ``skills.py`` would leave a cached
 ``core.advance`` running the old skill code.  We therefore point numba's
-cache at a directory named after a hash of every source file of the package:
-any edit anywhere gives a fresh cache, and an unchanged tree reuses it.
+cache at a directory named after a hash of the *compiled* part of the
+package: every module that uses numba, and every package module those import
+(transitively), since a compiled function may read their constants and
+NamedTuples.  An edit to any of them gives a fresh cache; an edit elsewhere
+(the CLI, the viewer, the reports, a docstring in ``viz/``) reuses it.
 
 An explicit ``NUMBA_CACHE_DIR`` is respected (a per-source subdirectory is
 used under it).  ``INTERTASK_NUMBA_CACHE`` overrides the base directory.
@@ -12,14 +15,68 @@ used under it).  ``INTERTASK_NUMBA_CACHE`` overrides the base directory.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import os
 from pathlib import Path
 
 
+def _module_file(package_dir: Path, dotted: str) -> Path | None:
+    """The file of ``intertask.a.b`` (a module or a package's ``__init__``) or None."""
+    parts = dotted.split(".")
+    if parts[0] != package_dir.name:
+        return None
+    base = package_dir.joinpath(*parts[1:])
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _imports(package_dir: Path, path: Path) -> set[Path]:
+    """The package's own files that ``path`` imports at module level.
+
+    Imports inside functions (a renderer, a plot) are not followed: compiled
+    code cannot reach them.
+    """
+    tree = ast.parse(path.read_bytes(), filename=str(path))
+    rel = path.relative_to(package_dir.parent).with_suffix("")
+    here = list(rel.parts[:-1])
+    found = set()
+    for node in tree.body:
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here[: len(here) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            names = [mod] + [f"{mod}.{a.name}" for a in node.names]
+        for name in names:
+            f = _module_file(package_dir, name)
+            if f is not None:
+                found.add(f)
+    return found
+
+
+def compiled_sources(package_dir: Path) -> list[Path]:
+    """Every module that uses numba, and the package modules they import, transitively."""
+    todo = [p for p in package_dir.rglob("*.py") if b"numba" in p.read_bytes() and p.name != "_numba_cache.py"]
+    seen: set[Path] = set()
+    while todo:
+        p = todo.pop()
+        if p in seen:
+            continue
+        seen.add(p)
+        todo.extend(_imports(package_dir, p) - seen)
+    return sorted(seen)
+
+
 def source_hash(package_dir: Path) -> str:
     h = hashlib.sha1()
-    for path in sorted(package_dir.rglob("*.py")):
+    for path in compiled_sources(package_dir):
         h.update(str(path.relative_to(package_dir)).encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]

@@ -15,7 +15,6 @@ import argparse
 import json
 import sys
 
-from intertask._argtypes import field as _field
 from intertask._argtypes import int_at_least
 from intertask._argtypes import positive_float as _positive_float
 
@@ -33,31 +32,23 @@ def _non_negative_int(name):
 
 
 def _add_task_args(p):
-    p.add_argument("--keepers", type=int, default=3, help="number of keepers N (default 3)")
-    p.add_argument("--takers", type=int, default=2, help="number of takers M (default 2)")
-    p.add_argument("--field", type=_field, default=20.0, help="region side in metres, or LENGTHxWIDTH (default 20)")
-    p.add_argument("--server", type=int, choices=(9, 19), default=9, help="server parameter set: 9 = the papers' 9.4.5-era server (default), 19 = rcssserver 19")
-    p.add_argument("--turnover", type=int, choices=(4, 5), default=4, help="cycles a taker must hold the ball to end an episode (4; 5 = pre-10.0.4 servers)")
-    p.add_argument("--observation", choices=("noisy", "full"), default="noisy", help="noisy (default): players decide on emulated UvA world models built from the server's quantized see messages, as the benchmark players do with 360-degree vision; full: on the true state every cycle")
-    p.add_argument("--synch-mode", action="store_true", help="noisy observation with the see timing of a synchronous-mode server run started by keepaway.sh (one visual phase for the keepers, another for the takers read 2 s later)")
+    """Keepaway's task flags (shared with ``replay``) and the trial seed."""
+    from intertask.envs.keepaway.task import add_task_args
+
+    add_task_args(p)
     p.add_argument("--seed", type=_non_negative_int("--seed"), default=0, help="trial seed (default 0)")
 
 
 def _cmd_keepaway_eval(args):
     from intertask.envs.keepaway.evaluate import evaluate
+    from intertask.envs.keepaway.task import task_kwargs
 
     res = evaluate(
-        keepers=args.keepers,
-        takers=args.takers,
+        **task_kwargs(args),
         policy=args.policy,
         episodes=args.episodes,
-        field=args.field,
-        server=args.server,
         seed=args.seed,
-        turnover=args.turnover,
         workers=args.workers,
-        observation=args.observation,
-        synch_mode=args.synch_mode,
         progress=not args.json and sys.stderr.isatty() or args.progress,
     )
     if args.json:
@@ -68,17 +59,14 @@ def _cmd_keepaway_eval(args):
 
 
 def _cmd_train_keepaway(args):
-    from intertask.experiments.training import train_keepaway, write_training_outputs
+    from intertask.envs.keepaway.task import task_kwargs
+    from intertask.envs.keepaway.training import train_keepaway, write_training_outputs
 
     res = train_keepaway(
-        keepers=args.keepers,
-        takers=args.takers,
+        **task_kwargs(args),
         fa=args.fa,
         hours=args.hours,
         seed=args.seed,
-        field=args.field,
-        server=args.server,
-        observation=args.observation,
         progress=not args.json and sys.stderr.isatty() or args.progress,
     )
     summary = write_training_outputs(res, args.out)
@@ -147,7 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr_sub = tr.add_subparsers(dest="train_command", required=True)
     tk = tr_sub.add_parser("keepaway", help="train SMDP Sarsa keepers (one learner per keeper)")
     _add_task_args(tk)
-    tk.add_argument("--fa", choices=("cmac", "rbf", "nn"), default="cmac", help="function approximator (default cmac)")
+    from intertask.learners.registry import LEARNERS
+
+    sarsa = tuple(name for name, f in LEARNERS.items() if f.kind == "online-smdp")
+    tk.add_argument("--fa", choices=sarsa, default="cmac", help=f"learner: Sarsa's function approximator, one of {', '.join(sarsa)} (default cmac)")
     tk.add_argument("--hours", type=_positive_float("--hours"), default=30.0, help="simulated hours of training (default 30)")
     tk.add_argument("--out", required=True, help="output directory")
     tk.add_argument("--json", action="store_true", help="print one JSON object")
@@ -169,9 +160,11 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--json", action="store_true", help="print one JSON object")
     rp.set_defaults(func=_cmd_report)
 
+    from intertask.envs.sjs.cli import add_sjs_parser
     from intertask.viz.cli import add_replay_parser
 
     add_replay_parser(sub)
+    add_sjs_parser(sub)
     return parser
 
 

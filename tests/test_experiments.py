@@ -18,7 +18,7 @@ from intertask.experiments.runner import run_experiment
 from intertask.experiments.spec import SpecError, load_spec, validate
 from intertask.experiments.stats import condition_table, welch_t
 from intertask.experiments.store import ResultsStore, SpecMismatch
-from intertask.experiments.training import EpisodeLog
+from intertask.envs.keepaway.training import EpisodeLog
 from intertask.experiments.trial import run_trial, time_to_threshold
 
 TINY = """
@@ -64,9 +64,9 @@ def base():
         (lambda d: d.pop("protocol"), "'protocol': missing"),
         (lambda d: d["protocol"].pop("thresholds"), "'protocol.thresholds': missing"),
         (lambda d: d["protocol"].update(tresholds=[9.0]), "'protocol.tresholds': unknown field; allowed fields are"),
-        (lambda d: d["learner"].update(fa="svm"), "'learner.fa': unknown function approximator 'svm'; allowed values: cmac, rbf, nn"),
+        (lambda d: d["learner"].update(fa="svm"), "'learner.fa': unknown learner 'svm'; allowed values: cmac, rbf, nn"),
         (lambda d: d["protocol"].update(trials=0), "'protocol.trials': must be a whole number >= 1"),
-        (lambda d: d["protocol"].update(thresholds=[-1.0]), "'protocol.thresholds': must be a non-empty list of positive"),
+        (lambda d: d["protocol"].update(thresholds=[-1.0]), "'protocol.thresholds': threshold -1.0: hold time lies in"),
         (lambda d: d["protocol"].update(source_episodes=[0, -5]), "'protocol.source_episodes'"),
         (lambda d: d["protocol"].update(server=12), "'protocol.server': allowed values: 9, 19"),
         (lambda d: d["target"].update(keepers=2), "'target': must have at least as many keepers"),
@@ -184,6 +184,7 @@ def _rows(db):
         con.close()
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill_runs_only_missing_trials_and_ends_with_the_same_table(tmp_path):
     # Enough trials, each long enough, that the kill lands mid-run however fast the world is.
     spec_path = tiny(tmp_path, TINY.replace("trials = 2", "trials = 6").replace("max_target_hours = 0.04", "max_target_hours = 0.2"))
@@ -227,6 +228,7 @@ def test_resume_after_sigkill_runs_only_missing_trials_and_ends_with_the_same_ta
         assert fresh == r
 
 
+@pytest.mark.slow
 def test_the_ray_backend_runs_the_same_trials_in_a_local_ray_instance(tmp_path):
     ray = pytest.importorskip("ray")
     spec = load_spec(tiny(tmp_path), quick=True)

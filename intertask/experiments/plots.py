@@ -17,7 +17,7 @@ def _pyplot():
 def learning_curve_png(logs, path, title="", window=1000, labels=None, threshold_s=None, quick=False):
     """Hold time (moving average over ``window`` episodes) against simulated hours.
 
-    ``logs`` are :class:`~intertask.experiments.training.EpisodeLog` objects
+    ``logs`` are :class:`~intertask.envs.keepaway.training.EpisodeLog` objects
     (one curve each) -- the papers' learning-curve axes.
     """
     plt = _pyplot()

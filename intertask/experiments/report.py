@@ -18,6 +18,7 @@ import numpy as np
 from intertask.experiments.spec import validate
 from intertask.experiments.stats import condition_table, finite_or_none
 from intertask.experiments.store import ResultsStore, StoreError
+from intertask.learners.registry import get_learner
 
 
 def _fmt_p(p: float) -> str:
@@ -55,16 +56,17 @@ def make_report(out_dir, write: bool = True) -> str:
     spec, rows = load(out_dir)
     out = Path(out_dir)
     quick = " **[QUICK run: reduced trials; not the paper's protocol]**" if spec.quick else ""
-    src, tgt = spec.source, spec.target
+    task, learner = spec.task_family, get_learner(spec.learner_family)
+    unit, time_unit = task.metric.unit, task.time_unit
     lines = [
         f"# {spec.name}{quick}",
         "",
         f"{spec.paper}" if spec.paper else "",
         "",
-        f"Source {src['keepers']}v{src['takers']} {src.get('field', 20.0)} m, target {tgt['keepers']}v{tgt['takers']} {tgt.get('field', 20.0)} m; "
-        f"{spec.fa.upper()} Sarsa keepers; server {spec.server}, {spec.observation} observation; "
-        f"{spec.window}-episode moving average; at most {spec.max_target_hours:g} target hours; {spec.trials} trials per row (base seed {spec.base_seed}).",
-        "Times are simulated hours (mean ± standard error); p: Welch's t-test against scratch.",
+        f"Source {task.description(spec.source, spec.task_options)}; target {task.description(spec.target, spec.task_options)}; "
+        f"{learner.title} ({learner.name}); "
+        f"{spec.window}-point moving average of the {task.metric.name}; at most {spec.max_target_hours:g} target {time_unit}; {spec.trials} trials per row (base seed {spec.base_seed}).",
+        f"Times are {time_unit} (mean ± standard error); p: Welch's t-test against scratch.",
         "",
     ]
     tables = {}
@@ -72,9 +74,9 @@ def make_report(out_dir, write: bool = True) -> str:
         tab = condition_table(rows, spec.conditions, thr, spec.max_target_hours)
         tables[thr] = tab
         lines += [
-            f"## Threshold {thr:g} s",
+            f"## Threshold {thr:g} {unit}",
             "",
-            f"| source episodes | target time (h) | total time (h) | trials | unreached | p (target) | p (total) |",
+            "| source episodes | target time (h) | total time (h) | trials | unreached | p (target) | p (total) |",
             "| --- | --- | --- | --- | --- | --- | --- |",
         ]
         for e in tab:
@@ -83,7 +85,7 @@ def make_report(out_dir, write: bool = True) -> str:
             )
         lines.append("")
         if any(e["unreached"] for e in tab):
-            lines.append(f"Unreached trials count as {spec.max_target_hours:g} h.")
+            lines.append(f"Unreached trials count as {spec.max_target_hours:g} {time_unit}.")
             lines.append("")
     text = "\n".join(lines)
     if write:
@@ -113,7 +115,8 @@ def _plot_times(path, tables, spec):
     thr = spec.thresholds[0]
     data = [(e["label"], {"target time": (e["target"].mean, e["target"].sem), "total time": (e["total"].mean, e["total"].sem)}) for e in tables[thr] if e["trials"]]
     if data:
-        bars_png(data, path, title=f"{spec.name}: hours to a {thr:g} s average (mean ± SE)", ylabel="simulated hours", quick=spec.quick)
+        task = spec.task_family
+        bars_png(data, path, title=f"{spec.name}: time to a {thr:g} {task.metric.unit} average (mean ± SE)", ylabel=task.time_unit, quick=spec.quick)
 
 
 def _plot_curves(path, rows, spec):
@@ -139,8 +142,9 @@ def _plot_curves(path, rows, spec):
         ax.plot(grid, np.nanmean(mat, axis=0), lw=1.2, label=c.label)
     for thr in spec.thresholds:
         ax.axhline(thr, color="k", ls="--", lw=0.8)
-    ax.set_xlabel("target-task training time (simulated hours)")
-    ax.set_ylabel(f"hold time (s), {spec.window}-episode average")
+    task = spec.task_family
+    ax.set_xlabel(f"target-task training time ({task.time_unit})")
+    ax.set_ylabel(f"{task.metric.name} ({task.metric.unit}), {spec.window}-point average")
     ax.set_title(f"{spec.name}: mean learning curves (trials stop at the threshold)" + ("  [QUICK]" if spec.quick else ""), fontsize=9)
     ax.grid(alpha=0.3)
     if ax.get_lines()[len(spec.thresholds):]:

@@ -1,13 +1,18 @@
 """Experiment specs (TOML): what a transfer experiment runs, validated before any work.
 
-A spec names a source and a target Keepaway task, the learner, the transfer,
-and the protocol of the papers -- amounts of source training, thresholds,
-averaging window, maximum target hours, trials, base seed::
+A spec names a source and a target task, the learner, the transfer, and the
+protocol of the papers -- amounts of source training, thresholds, averaging
+window, maximum target time, trials, base seed.  What a task's sections and
+options hold comes from the task registry (:mod:`intertask.envs.registry`),
+what the learner and its transfer accept from the learner registry
+(:mod:`intertask.learners.registry`); this module names neither.  A Keepaway
+spec (seed 000)::
 
     name = "seed000-table2-cmac"
     paper = "Taylor, Stone & Liu (seed 000), Table 2"
 
     [source]                      # the source task
+    task = "keepaway"             # a registered task (default keepaway); the target names the same one
     keepers = 3
     takers = 2
     field = 25.0
@@ -18,11 +23,12 @@ averaging window, maximum target hours, trials, base seed::
     field = 25.0
 
     [learner]
-    fa = "cmac"                   # cmac | rbf | nn; other keys go to the learner
+    family = "cmac"               # a registered learner (cmac | rbf | nn); ``fa`` is the older key for it
+                                  # other keys are the learner's options
 
     [transfer]
-    mapping = "full"              # full | incomplete (seed 002's chi_H / chi_I)
-    source_agent = 0              # the source keeper whose knowledge every target keeper gets
+    mapping = "full"              # the task's mappings (Keepaway: full | incomplete, seed 002's chi_H / chi_I)
+    source_agent = 0              # the learner's transfer options (here: the source keeper every target keeper copies)
 
     [protocol]
     source_episodes = [0, 10, 50, 250, 500, 1000, 3000]   # one row each; 0 = learning from scratch
@@ -31,17 +37,22 @@ averaging window, maximum target hours, trials, base seed::
     max_target_hours = 60.0       # trials that never reach a threshold get this and are counted
     trials = 30
     base_seed = 0
-    server = 9                    # 9 | 19
+    chunk_hours = 0.25            # target training between threshold checks
+    server = 9                    # the task's options (Keepaway): 9 | 19
     observation = "noisy"         # noisy | full
     turnover = 5                  # cycles a taker must have the ball: 5 on the papers' 9.4.5 server, 4 since 10.0.4
+    synch_mode = false            # the see timing of a synchronous server run
 
     [quick]                       # what --quick changes (fewer trials; say so everywhere)
     trials = 3
 
     [[control]]                   # extra rows without transfer (seed 000's controls)
     name = "weights 1.0"
-    init = "constant"             # constant | random
-    value = 1.0
+    init = "constant"             # the learner's controls (Sarsa: constant | random)
+    value = 1.0                   # the control's values (constant: value; random: low, high)
+
+Times (``max_target_hours``, ``chunk_hours``, the results) are in the task's
+time unit: simulated hours for Keepaway.
 
 Every field is checked: an unknown or missing field, or a value of the wrong
 type or outside the allowed set, is reported with its name and the allowed
@@ -61,31 +72,28 @@ from pathlib import Path
 
 import numpy as np
 
+from intertask._lazy import resolve
+from intertask.envs.registry import get_task, task_names
+from intertask.learners.registry import get_learner, learner_names
+from intertask.schema import Field
+
 
 class SpecError(ValueError):
     """An invalid experiment spec (the message names the field)."""
 
 
 _TOP = {"name", "paper", "description", "source", "target", "learner", "transfer", "protocol", "quick", "control"}
-_TASK = {"keepers": int, "takers": int, "field": (int, float, list)}
-_TRANSFER = {"mapping": str, "source_agent": int, "nn_mode": str}
+DEFAULT_TASK = "keepaway"  # specs written before the task registry name no task
 _PROTOCOL = {
-    "source_episodes": list,
-    "thresholds": list,
-    "window": int,
-    "max_target_hours": (int, float),
-    "trials": int,
-    "base_seed": int,
-    "server": int,
-    "observation": str,
-    "turnover": int,
-    "chunk_hours": (int, float),
+    "source_episodes": Field(list, required=True),
+    "thresholds": Field(list, required=True),
+    "window": Field(int, default=1000),
+    "max_target_hours": Field((int, float), required=True),
+    "trials": Field(int, required=True),
+    "base_seed": Field(int, default=0),
+    "chunk_hours": Field((int, float), default=0.25),
 }
-_QUICK = {"trials", "max_target_hours", "source_episodes", "thresholds", "window"}
-_CONTROL = {"name": str, "init": str, "value": (int, float), "low": (int, float), "high": (int, float)}
-FAS = ("cmac", "rbf", "nn")
-MAPPINGS = ("full", "incomplete")
-INITS = ("constant", "random")
+_QUICK = ("trials", "max_target_hours", "source_episodes", "thresholds", "window")
 
 
 @dataclass(frozen=True)
@@ -95,15 +103,21 @@ class Condition:
     key: str  # stable name, used in the results store and for seeding
     label: str
     source_episodes: int
-    init: str  # "scratch", "transfer", "constant", "random"
-    value: float = 1.0
-    low: float = 0.0
-    high: float = 0.5
+    init: str  # "scratch", "transfer", or a control of the learner family ("constant", "random")
+    values: tuple = ()  # the control's values, as (name, value) pairs
 
     def seed(self, base_seed: int, trial: int) -> int:
         """The trial's seed: a hash of (base seed, condition, trial index)."""
         ss = np.random.SeedSequence([int(base_seed), zlib.crc32(self.key.encode()), int(trial)])
         return int(ss.generate_state(1, dtype=np.uint32)[0] & 0x7FFFFFFF)
+
+    @property
+    def control_values(self) -> dict:
+        return dict(self.values)
+
+
+def control_key(name: str) -> str:
+    return "control-" + name.lower().replace(" ", "-")
 
 
 @dataclass(frozen=True)
@@ -121,28 +135,51 @@ class ExperimentSpec:
         return self.raw.get("paper", "")
 
     @property
+    def task(self) -> str:
+        return self.raw["source"].get("task", DEFAULT_TASK)
+
+    @property
+    def task_family(self):
+        return get_task(self.task)
+
+    @property
     def source(self) -> dict:
-        return self.raw["source"]
+        return {k: v for k, v in self.raw["source"].items() if k != "task"}
 
     @property
     def target(self) -> dict:
-        return self.raw["target"]
+        return {k: v for k, v in self.raw["target"].items() if k != "task"}
 
     @property
     def learner(self) -> dict:
         return self.raw["learner"]
 
     @property
-    def fa(self) -> str:
-        return self.raw["learner"]["fa"]
+    def learner_family(self) -> str:
+        lr = self.raw["learner"]
+        return lr["family"] if "family" in lr else lr["fa"]
+
+    fa = learner_family  # the older name of the learner family
 
     @property
     def learner_options(self) -> dict:
-        return {k: v for k, v in self.raw["learner"].items() if k != "fa"}
+        return {k: v for k, v in self.raw["learner"].items() if k not in ("fa", "family")}
 
     @property
     def transfer(self) -> dict:
         return self.raw.get("transfer", {})
+
+    @property
+    def mapping(self) -> str:
+        return self.transfer.get("mapping", self.task_family.mappings[0] if self.task_family.mappings else "")
+
+    @property
+    def transfer_options(self) -> dict:
+        """What goes to the learner's rho (``nn_mode`` is the older spec key of the network's ``mode``)."""
+        opts = {k: v for k, v in self.transfer.items() if k != "mapping"}
+        if "nn_mode" in opts:
+            opts["mode"] = opts.pop("nn_mode")
+        return opts
 
     @property
     def protocol(self) -> dict:
@@ -150,6 +187,12 @@ class ExperimentSpec:
         if self.quick:
             p.update(self.raw.get("quick", {}))
         return p
+
+    @property
+    def task_options(self) -> dict:
+        """The task's options from [protocol], defaults filled in (Keepaway: server, observation, turnover, synch_mode)."""
+        fam = self.task_family
+        return fam.options_with_defaults({k: v for k, v in self.protocol.items() if k in fam.options})
 
     @property
     def thresholds(self) -> list[float]:
@@ -172,20 +215,17 @@ class ExperimentSpec:
         return int(self.protocol.get("base_seed", 0))
 
     @property
-    def server(self) -> int:
-        return int(self.protocol.get("server", 9))
-
-    @property
-    def observation(self) -> str:
-        return self.protocol.get("observation", "noisy")
-
-    @property
-    def turnover(self) -> int:
-        return int(self.protocol.get("turnover", 4))
-
-    @property
     def chunk_hours(self) -> float:
         return float(self.protocol.get("chunk_hours", 0.25))
+
+    def __getattr__(self, name):
+        # a task option read as an attribute (spec.server, spec.observation, spec.turnover)
+        if name.startswith("_") or name == "raw":
+            raise AttributeError(name)
+        opts = self.task_options
+        if name in opts:
+            return opts[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
     @property
     def conditions(self) -> list[Condition]:
@@ -196,9 +236,11 @@ class ExperimentSpec:
                 rows.append(Condition("scratch", "0 (scratch)", 0, "scratch"))
             else:
                 rows.append(Condition(f"transfer-{e}", str(e), e, "transfer"))
+        family = get_learner(self.learner_family)
         for c in self.raw.get("control", []):
-            key = "control-" + c["name"].lower().replace(" ", "-")
-            rows.append(Condition(key, c["name"], 0, c["init"], float(c.get("value", 1.0)), float(c.get("low", 0.0)), float(c.get("high", 0.5))))
+            ctl = family.controls[c["init"]]
+            values = tuple((k, float(c.get(k, f.default))) for k, f in ctl.values.items())
+            rows.append(Condition(control_key(c["name"]), c["name"], 0, c["init"], values))
         return rows
 
     def hash(self) -> str:
@@ -234,19 +276,52 @@ def _check_type(value, types, path):
         _err(path, f"must be {names}, got {value!r}")
 
 
-def _check_task(sec, path):
-    if not isinstance(sec, dict):
-        _err(path, "must be a table with keepers, takers, field")
-    _check_keys(sec, _TASK, path, required=("keepers", "takers"))
-    for k, t in _TASK.items():
+def _check_fields(sec: dict, fields: dict, path: str, extra=()):
+    """Unknown, missing and ill-typed fields of ``sec`` against a registry schema."""
+    _check_keys(sec, set(fields) | set(extra), path, required=[k for k, f in fields.items() if f.required])
+    for k, f in fields.items():
         if k in sec:
-            _check_type(sec[k], t, f"{path}.{k}")
-    from intertask.envs.keepaway.env import make_task_config
+            why = f.check(sec[k], f"{path}.{k}")
+            if why:
+                _err(f"{path}.{k}" if path else k, why)
 
+
+def _check_task(sec, path, family, options):
+    if not isinstance(sec, dict):
+        _err(path, f"must be a table with {', '.join(family.section)}")
+    _check_fields(sec, family.section, path, extra=("task",))
     try:
-        make_task_config(sec["keepers"], sec["takers"], sec.get("field", 20.0))
+        return family.build({k: v for k, v in sec.items() if k != "task"}, options, 0)
     except ValueError as exc:
         _err(path, str(exc))
+
+
+def _check_protocol_section(sec: dict, where: str, family):
+    if "source_episodes" in sec:
+        se = sec["source_episodes"]
+        if not isinstance(se, list) or not se or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 0 for e in se):
+            _err(f"{where}.source_episodes", f"must be a non-empty list of whole numbers >= 0, got {se!r}")
+        if len(set(se)) != len(se):
+            _err(f"{where}.source_episodes", f"has repeated values: {se!r}")
+    if "thresholds" in sec:
+        th = sec["thresholds"]
+        m = family.metric
+        if not isinstance(th, list) or not th:
+            _err(f"{where}.thresholds", f"must be a non-empty list of {m.name} values in {m.unit}, got {th!r}")
+        for t in th:
+            why = m.check_threshold(t)
+            if why:
+                _err(f"{where}.thresholds", f"threshold {t!r}: {why}")
+        if len(set(th)) != len(th):
+            _err(f"{where}.thresholds", f"has repeated values: {th!r}")
+    for k in ("trials", "window"):
+        if k in sec and (isinstance(sec[k], bool) or not isinstance(sec[k], int) or sec[k] < 1):
+            _err(f"{where}.{k}", f"must be a whole number >= 1, got {sec[k]!r}")
+    for k in ("max_target_hours", "chunk_hours"):
+        if k in sec:
+            v = sec[k]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (v > 0 and math.isfinite(v)):
+                _err(f"{where}.{k}", f"must be a positive, finite number of {family.time_unit}, got {v!r}")
 
 
 def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
@@ -257,99 +332,99 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     _check_type(raw["name"], str, "name")
     if not raw["name"] or any(c in raw["name"] for c in "/\\"):
         _err("name", f"must be a non-empty name without slashes, got {raw['name']!r}")
-    _check_task(raw["source"], "source")
-    _check_task(raw["target"], "target")
-    src, tgt = raw["source"], raw["target"]
-    if tgt["keepers"] < src["keepers"] or tgt["takers"] < src["takers"]:
-        _err("target", f"must have at least as many keepers and takers as the source ({src['keepers']}v{src['takers']}), got {tgt['keepers']}v{tgt['takers']}")
-    lr = raw["learner"]
-    if not isinstance(lr, dict):
-        _err("learner", "must be a table")
-    if "fa" not in lr:
-        _err("learner.fa", f"missing (required); allowed values: {', '.join(FAS)}")
-    if lr["fa"] not in FAS:
-        _err("learner.fa", f"unknown function approximator {lr['fa']!r}; allowed values: {', '.join(FAS)}")
-    tr = raw.get("transfer", {})
-    if not isinstance(tr, dict):
-        _err("transfer", "must be a table")
-    _check_keys(tr, _TRANSFER, "transfer")
-    for k, t in _TRANSFER.items():
-        if k in tr:
-            _check_type(tr[k], t, f"transfer.{k}")
-    if tr.get("mapping", "full") not in MAPPINGS:
-        _err("transfer.mapping", f"unknown mapping {tr['mapping']!r}; allowed values: {', '.join(MAPPINGS)}")
-    if tr.get("nn_mode", "paper") not in ("paper", "mapping"):
-        _err("transfer.nn_mode", f"allowed values: paper, mapping; got {tr['nn_mode']!r}")
-    if not 0 <= tr.get("source_agent", 0) < src["keepers"]:
-        _err("transfer.source_agent", f"must be a source keeper index 0..{src['keepers'] - 1}, got {tr['source_agent']}")
+    # the task
+    for path in ("source", "target"):
+        if not isinstance(raw[path], dict):
+            _err(path, "must be a table")
+    task_name = raw["source"].get("task", DEFAULT_TASK)
+    if not isinstance(task_name, str) or task_name not in task_names():
+        _err("source.task", f"unknown task {task_name!r}; allowed values: {', '.join(task_names())}")
+    if raw["target"].get("task", DEFAULT_TASK) != task_name:
+        _err("target.task", f"must name the source's task {task_name!r} (the harness maps between two sizes of one task), got {raw['target'].get('task', DEFAULT_TASK)!r}")
+    family = get_task(task_name)
+    # the protocol, with the task's options
     pr = raw["protocol"]
     if not isinstance(pr, dict):
         _err("protocol", "must be a table")
-    _check_keys(pr, _PROTOCOL, "protocol", required=("source_episodes", "thresholds", "max_target_hours", "trials"))
-    for k, t in _PROTOCOL.items():
-        if k in pr:
-            _check_type(pr[k], t, f"protocol.{k}")
+    _check_fields(pr, {**_PROTOCOL, **family.options}, "protocol")
+    _check_protocol_section(pr, "protocol", family)
     q = raw.get("quick", {})
     if not isinstance(q, dict):
         _err("quick", "must be a table")
     _check_keys(q, _QUICK, "quick")
-    for where, sec in (("protocol", pr), ("quick", q)):
-        if "source_episodes" in sec:
-            se = sec["source_episodes"]
-            if not se or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 0 for e in se):
-                _err(f"{where}.source_episodes", f"must be a non-empty list of whole numbers >= 0, got {se!r}")
-            if len(set(se)) != len(se):
-                _err(f"{where}.source_episodes", f"has repeated values: {se!r}")
-        if "thresholds" in sec:
-            th = sec["thresholds"]
-            if not th or not all(isinstance(t, (int, float)) and not isinstance(t, bool) and t > 0 for t in th):
-                _err(f"{where}.thresholds", f"must be a non-empty list of positive hold times in seconds, got {th!r}")
-        if "trials" in sec and (not isinstance(sec["trials"], int) or sec["trials"] < 1):
-            _err(f"{where}.trials", f"must be a whole number >= 1, got {sec['trials']!r}")
-        if "window" in sec and (not isinstance(sec["window"], int) or sec["window"] < 1):
-            _err(f"{where}.window", f"must be a whole number >= 1, got {sec['window']!r}")
-        if "max_target_hours" in sec and not (isinstance(sec["max_target_hours"], (int, float)) and sec["max_target_hours"] > 0 and math.isfinite(sec["max_target_hours"])):
-            _err(f"{where}.max_target_hours", f"must be a positive number of simulated hours, got {sec['max_target_hours']!r}")
-    if pr.get("server", 9) not in (9, 19):
-        _err("protocol.server", f"allowed values: 9, 19; got {pr['server']!r}")
-    if pr.get("observation", "noisy") not in ("noisy", "full"):
-        _err("protocol.observation", f"allowed values: noisy, full; got {pr['observation']!r}")
-    if pr.get("turnover", 4) not in (4, 5):
-        _err("protocol.turnover", f"allowed values: 4 (rcssserver >= 10.0.4), 5 (older servers); got {pr['turnover']!r}")
-    if "base_seed" in pr and pr["base_seed"] < 0:
-        _err("protocol.base_seed", f"must be >= 0, got {pr['base_seed']}")
-    if "chunk_hours" in pr and not pr["chunk_hours"] > 0:
-        _err("protocol.chunk_hours", f"must be positive, got {pr['chunk_hours']}")
+    _check_protocol_section(q, "quick", family)
+    options = {k: v for k, v in pr.items() if k in family.options}
+    source_task = _check_task(raw["source"], "source", family, options)
+    _check_task(raw["target"], "target", family, options)
+    if family.check_pair is not None:
+        why = resolve(family.check_pair)(raw["source"], raw["target"])
+        if why:
+            _err("target", why)
+    # the learner
+    lr = raw["learner"]
+    if not isinstance(lr, dict):
+        _err("learner", "must be a table")
+    key = "family" if "family" in lr else "fa"
+    if "family" in lr and "fa" in lr:
+        _err("learner.fa", "give the learner once, as family (fa is its older name)")
+    if key not in lr:
+        _err("learner.family", f"missing (required); allowed values: {', '.join(learner_names())}")
+    if lr[key] not in learner_names():
+        _err(f"learner.{key}", f"unknown learner {lr[key]!r}; allowed values: {', '.join(learner_names())}")
+    learner = get_learner(lr[key])
+    if learner.kind not in family.trainers:
+        _err(f"learner.{key}", f"the {task_name} task cannot train {lr[key]!r} learners ({learner.kind}); it trains: {', '.join(sorted(family.trainers))}")
+    # the transfer
+    tr = raw.get("transfer", {})
+    if not isinstance(tr, dict):
+        _err("transfer", "must be a table")
+    allowed = {"mapping", *learner.transfer_options} | ({"nn_mode"} if "mode" in learner.transfer_options else set())
+    _check_keys(tr, allowed, "transfer")
+    if "mapping" in tr and (not isinstance(tr["mapping"], str) or tr["mapping"] not in family.mappings):
+        _err("transfer.mapping", f"unknown mapping {tr['mapping']!r}; allowed values: {', '.join(family.mappings)}")
+    for k, v in tr.items():
+        f = learner.transfer_options.get("mode" if k == "nn_mode" else k)
+        if f is not None:
+            why = f.check(v, f"transfer.{k}")
+            if why:
+                _err(f"transfer.{k}", why)
+    if "source_agent" in tr and not 0 <= tr["source_agent"] < source_task.n_agents:
+        _err("transfer.source_agent", f"must be a source agent index 0..{source_task.n_agents - 1}, got {tr['source_agent']}")
+    # the controls
     controls = raw.get("control", [])
     if not isinstance(controls, list):
         _err("control", "must be an array of tables ([[control]])")
-    names = set()
+    keys = {}
     for i, c in enumerate(controls):
         path = f"control[{i}]"
         if not isinstance(c, dict):
             _err(path, "must be a table")
-        _check_keys(c, _CONTROL, path, required=("name", "init"))
-        for k, t in _CONTROL.items():
-            if k in c:
-                _check_type(c[k], t, f"{path}.{k}")
-        if c["init"] not in INITS:
-            _err(f"{path}.init", f"unknown initialisation {c['init']!r}; allowed values: {', '.join(INITS)}")
-        if c["init"] == "random" and not c.get("high", 0.5) > c.get("low", 0.0):
-            _err(f"{path}.high", "must be greater than low")
-        if c["name"] in names:
-            _err(f"{path}.name", f"repeats the control name {c['name']!r}")
-        names.add(c["name"])
+        for k in ("name", "init"):
+            if k not in c:
+                _err(f"{path}.{k}", "missing (required)")
+        _check_type(c["name"], str, f"{path}.name")
+        if not c["name"].strip():
+            _err(f"{path}.name", "must be a non-empty name")
+        if c["init"] not in learner.controls:
+            _err(f"{path}.init", f"unknown initialisation {c['init']!r}; allowed values: {', '.join(learner.controls)}")
+        ctl = learner.controls[c["init"]]
+        _check_fields(c, ctl.values, path, extra=("name", "init"))
+        if ctl.check is not None:
+            why = resolve(ctl.check)({k: c[k] for k in ctl.values if k in c})
+            if why:
+                _err(f"{path}.high" if "high" in why else path, why)
+        k = control_key(c["name"])
+        if k in keys:
+            _err(f"{path}.name", f"repeats the control name {keys[k]!r} (names are compared ignoring case and spaces)")
+        keys[k] = c["name"]
     # the learner's own options are checked by building one
-    from intertask.envs.keepaway.env import Keepaway
-    from intertask.experiments.training import make_learner
-
-    opts = {k: v for k, v in lr.items() if k != "fa"}
+    opts = {k: v for k, v in lr.items() if k not in ("fa", "family")}
     try:
-        make_learner(lr["fa"], Keepaway(src["keepers"], src["takers"], field=src.get("field", 20.0), policy="external"), **opts)
+        learner.new(source_task, seed=0, **opts)
     except TypeError as exc:
-        _err("learner", f"an option is not accepted by the {lr['fa']} learner: {exc}")
-    except ValueError as exc:
-        _err("learner", str(exc))
+        _err("learner", f"an option is not accepted by the {lr[key]} learner: {exc}")
+    except (ValueError, MemoryError) as exc:
+        _err("learner", str(exc) or type(exc).__name__)
     return ExperimentSpec(raw, quick)
 
 

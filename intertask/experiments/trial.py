@@ -1,104 +1,84 @@
-"""One trial of a transfer experiment, as the papers run it.
+"""One trial of a transfer experiment, as the papers run it, for any task and learner.
 
 ::
 
     seed  = hash(base seed, condition, trial index)
     if the condition trains in the source task:
-        train fresh source keepers for E episodes          -> source time (simulated hours)
-    fresh target keepers;  initialise them:
-        transfer:  rho(source learner) through the mapping  (seed 000)
-        constant / random:  the control initialisations
+        train a fresh source learner for E episodes            -> source time
+    a fresh target learner;  initialise it:
+        transfer:  rho(source learner) through the task's mapping  (seed 000)
+        a control: the learner family's control initialisation     (seed 000's constant / random weights)
         scratch:   the learner's own initial weights
-    train the target keepers until the 1,000-episode moving average of the
-    hold time first reaches every threshold, or the maximum target hours pass
-                                                             -> target time per threshold
+    train the target learner until the window average of the task's metric
+    first reaches every threshold, or the maximum target time passes
+                                                                -> target time per threshold
     total time = source time + target time
 
-The trial returns a plain dict (JSON-ready) for the results store.
+The task (its factory, trainer, mapping and metric) comes from the task
+registry and the learner (its factory, rho and controls) from the learner
+registry: nothing here names a task or a learner.  The trial returns a plain
+dict (JSON-ready) for the results store.
 """
 
 from __future__ import annotations
 
 import time
 
-import numpy as np
-
-from intertask.envs.keepaway.env import Keepaway
+from intertask.envs.registry import get_task
+from intertask.experiments import metrics
 from intertask.experiments.spec import Condition, ExperimentSpec
-from intertask.experiments.training import CYCLES_PER_HOUR, EpisodeLog, Trainer, make_learner
-from intertask.transfer import init_constant, init_random, keepaway_mapping, transfer
-
-CURVE_STEP_HOURS = 0.25
+from intertask.learners.registry import get_learner
 
 
-def time_to_threshold(log: EpisodeLog, threshold_s: float, window: int = 1000) -> float | None:
-    """Simulated hours at the end of the first episode whose ``window``-episode average reaches the threshold."""
-    if len(log) < window:
-        return None
-    c = np.cumsum(np.concatenate([[0.0], log.hold_s]))
-    ma = (c[window:] - c[:-window]) / window  # ma[k] is the mean of episodes k .. k + window - 1
-    hit = np.nonzero(ma >= threshold_s)[0]
-    if hit.size == 0:
-        return None
-    return float(log.hours[hit[0] + window - 1])
+def time_to_threshold(log, threshold: float, window: int = 1000, higher_is_better: bool = True) -> float | None:
+    """Time at the end of the first point whose ``window``-point average of ``log.scores`` reaches the threshold."""
+    return metrics.time_to_threshold(log.scores, log.times, threshold, window, higher_is_better)
 
 
-def compact_curve(log: EpisodeLog, window: int, step_hours: float = CURVE_STEP_HOURS) -> list[list[float]]:
-    """[hours, moving average] sampled every ``step_hours`` (what the report plots)."""
-    if len(log) == 0:
-        return []
-    hours = log.hours
-    ma = log.moving_average_s(window)
-    grid = np.arange(step_hours, hours[-1] + 1e-9, step_hours)
-    idx = np.searchsorted(hours, grid, side="right") - 1
-    idx = idx[idx >= 0]
-    return [[round(float(hours[i]), 4), round(float(ma[i]), 4)] for i in idx]
-
-
-def _task(spec: ExperimentSpec, which: dict, seed: int) -> Keepaway:
-    return Keepaway(which["keepers"], which["takers"], field=which.get("field", 20.0), server=spec.server, turnover=spec.turnover, policy="external", seed=seed, observation=spec.observation)
+def compact_curve(log, window: int) -> list[list[float]]:
+    """[time, moving average] every quarter time unit (what the report plots)."""
+    return metrics.compact_curve(log.scores, log.times, window)
 
 
 def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
     """Run one trial; returns its results row."""
     t0 = time.perf_counter()
     seed = condition.seed(spec.base_seed, trial)
+    task_family = get_task(spec.task)
+    family = get_learner(spec.learner_family)
     opts = spec.learner_options
-    source_hours = 0.0
+    source_time = 0.0
     source_episodes = 0
     transfer_info = {}
-    target_task = _task(spec, spec.target, seed)
-    target = make_learner(spec.fa, target_task, seed=seed, **opts)
+    target_task = task_family.build(spec.target, spec.task_options, seed)
+    target = family.new(target_task, seed=seed, **opts)
     if condition.init == "transfer":
-        source_task = _task(spec, spec.source, seed)
-        source = make_learner(spec.fa, source_task, seed=seed, **opts)
-        st = Trainer(source_task, source, seed)
+        source_task = task_family.build(spec.source, spec.task_options, seed)
+        source = family.new(source_task, seed=seed, **opts)
+        st = task_family.trainer(source_task, source, seed, family.kind)
         st.run(episodes=condition.source_episodes)
         source_episodes = st.n_episodes
-        source_hours = st.cycles / CYCLES_PER_HOUR
-        mapping = keepaway_mapping(source_task, target_task, incomplete=spec.transfer.get("mapping", "full") == "incomplete")
-        kwargs = {"mode": spec.transfer.get("nn_mode", "paper")} if spec.fa == "nn" else {}
-        transfer_info = transfer(source, target, mapping, source_agent=spec.transfer.get("source_agent", 0), **kwargs)
-    elif condition.init == "constant":
-        init_constant(target, condition.value)
-    elif condition.init == "random":
-        init_random(target, condition.low, condition.high, seed=seed)
-    # target training, in chunks, until every threshold is reached or the hours run out
-    tr = Trainer(target_task, target, seed + 1)
-    max_cycles = int(round(spec.max_target_hours * CYCLES_PER_HOUR))
-    chunk = max(1, int(round(spec.chunk_hours * CYCLES_PER_HOUR)))
+        source_time = st.time
+        mapping = task_family.build_mapping(source_task, target_task, spec.mapping)
+        transfer_info = family.rho(source, target, mapping, **spec.transfer_options)
+    elif condition.init != "scratch":
+        family.control(condition.init, target, seed=seed, **condition.control_values)
+    # target training, in chunks, until every threshold is reached or the time runs out
+    tr = task_family.trainer(target_task, target, seed + 1, family.kind)
+    better = task_family.metric.higher_is_better
     thresholds = spec.thresholds
     reached: dict[float, float | None] = {t: None for t in thresholds}
-    while tr.cycles < max_cycles:
-        tr.run(cycles=min(chunk, max_cycles - tr.cycles))
+    while tr.time < spec.max_target_hours:
+        tr.run(time=min(spec.chunk_hours, spec.max_target_hours - tr.time))
         log = tr.log
         for t in thresholds:
             if reached[t] is None:
-                reached[t] = time_to_threshold(log, t, spec.window)
+                reached[t] = time_to_threshold(log, t, spec.window, better)
         if all(v is not None for v in reached.values()):
             break
     log = tr.log
-    target_hours = {str(t): (reached[t] if reached[t] is not None else spec.max_target_hours) for t in thresholds}
+    target_time = {str(t): (reached[t] if reached[t] is not None else spec.max_target_hours) for t in thresholds}
+    final = metrics.moving_average(log.scores, spec.window)
     return {
         "condition": condition.key,
         "label": condition.label,
@@ -106,13 +86,13 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         "seed": int(seed),
         "spec_hash": spec.hash(),
         "source_episodes": int(source_episodes),
-        "source_hours": round(source_hours, 6),
-        "target_hours": target_hours,
+        "source_hours": round(source_time, 6),
+        "target_hours": target_time,
         "reached": {str(t): reached[t] is not None for t in thresholds},
-        "total_hours": {k: round(source_hours + v, 6) for k, v in target_hours.items()},
+        "total_hours": {k: round(source_time + v, 6) for k, v in target_time.items()},
         "target_episodes": len(log),
-        "target_sim_hours": round(tr.cycles / CYCLES_PER_HOUR, 6),
-        "final_moving_average_s": round(float(log.moving_average_s(spec.window)[-1]), 4) if len(log) else None,
+        "target_sim_hours": round(tr.time, 6),
+        "final_moving_average_s": round(float(final[-1]), 4) if len(log) else None,
         "curve": compact_curve(log, spec.window),
         "transfer": transfer_info,
         "wall_s": round(time.perf_counter() - t0, 3),

@@ -12,6 +12,10 @@ names, so a compiled training loop can be written once per family::
 and a class that builds the kernel from a :class:`TaskSpec` (``.kernel``) and
 saves / loads it as ``.npz``.
 
+Every family is registered once in :mod:`intertask.learners.registry` under
+the one name that specs, the CLI and weight files use (``cmac``, ``rbf``,
+``nn``): ``get_learner("cmac").new(task)`` builds one, ``LEARNERS`` lists them.
+
 Note for developers: numba's on-disk cache (``cache=True``) is keyed on the
 file that defines a function, not on the files it calls.  ``cmac.step``
 compiles ``linear_sarsa`` and ``tile_coding`` code into itself, so after
@@ -22,9 +26,8 @@ editing one of those modules delete the ``*.nbi`` / ``*.nbc`` files under
 from intertask.learners.cmac import CMACKernel, CMACSarsa
 from intertask.learners.neural import NeuralKernel, NeuralSarsa
 from intertask.learners.rbf import RBFKernel, RBFSarsa
+from intertask.learners.registry import LEARNERS, LearnerFamily, get_learner, register_learner
 from intertask.learners.spec import TaskSpec
-
-LEARNERS = {cls.kind: cls for cls in (CMACSarsa, RBFSarsa, NeuralSarsa)}
 
 __all__ = [
     "TaskSpec",
@@ -35,4 +38,7 @@ __all__ = [
     "NeuralSarsa",
     "NeuralKernel",
     "LEARNERS",
+    "LearnerFamily",
+    "get_learner",
+    "register_learner",
 ]

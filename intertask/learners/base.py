@@ -37,6 +37,8 @@ from intertask.learners.spec import TaskSpec, check_state
 
 FORMAT_VERSION = 1
 _META_KEY = "__metadata__"
+# Files written before the one vocabulary of intertask.learners.registry named the kinds so.
+LEGACY_KINDS = {"cmac-sarsa": "cmac", "rbf-sarsa": "rbf", "neural-sarsa": "nn"}
 
 
 def check_hyperparameters(alpha, gamma, lam, epsilon, min_trace=None):
@@ -201,6 +203,8 @@ class Learner:
         meta = json_entry(arrays, _META_KEY, path, "learner file")
         if not isinstance(meta.get("kind"), str):
             raise ValueError(f"{path} is not an intertask learner file (its metadata name no learner kind)")
+        if meta["kind"] in LEGACY_KINDS:
+            meta["kind"] = LEGACY_KINDS[meta["kind"]]
         for name, a in arrays.items():
             if a.dtype.kind not in "fiub":
                 raise ValueError(f"{path}: array {name!r} holds {a.dtype} values, not numbers")
@@ -245,6 +249,11 @@ class Learner:
         return self
 
     @classmethod
+    def build(cls, task, seed: int = 0, **options) -> "Learner":
+        """A fresh learner for ``task`` (the registry's factory; ``seed`` for families that draw initial weights)."""
+        return cls(task, **options)
+
+    @classmethod
     def from_file(cls, path) -> "Learner":
         """A new learner built from a file's metadata, with the file's weights.
 
@@ -277,11 +286,12 @@ class Learner:
             spec = TaskSpec(
                 name=meta["task"],
                 variable_names=tuple(meta["variable_names"]),
-                tile_widths=tuple(meta["tile_widths"]),
+                tile_widths=None if meta.get("tile_widths") is None else tuple(meta["tile_widths"]),
                 max_values=tuple(meta["max_values"]),
                 min_values=tuple(meta["min_values"]),
                 n_actions=meta["n_actions"],
                 n_agents=meta["n_agents"],
+                task_options=meta.get("task_options"),
             )
             kwargs = {k: meta[k] for k in cls._constructor_keys()}
             learner = cls(spec, **kwargs)

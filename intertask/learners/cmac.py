@@ -172,7 +172,7 @@ class CMACSarsa(linear_sarsa.LinearLearner):
     n_agents : overrides ``task.n_agents``.
     """
 
-    kind = "cmac-sarsa"
+    kind = "cmac"
     _module = None  # set below (this module)
     _structure_keys = ("num_tilings", "memory", "memory_size", "shared_weights")
     _hyper_keys = ("alpha", "gamma", "lam", "epsilon", "min_trace")

@@ -300,7 +300,7 @@ class NeuralSarsa(Learner):
     shared_weights, n_agents : as for the CMAC learner.
     """
 
-    kind = "neural-sarsa"
+    kind = "nn"
     _module = None
     _structure_keys = ("n_hidden", "extra_outputs", "input_scaling", "shared_weights")
     _hyper_keys = ("alpha", "gamma", "lam", "epsilon")
@@ -374,6 +374,12 @@ class NeuralSarsa(Learner):
         self.kernel.in_episode[:] = 0
         for name in ("eW1", "eb1", "eW2", "eb2"):
             getattr(self.kernel, name)[...] = 0.0
+
+    @classmethod
+    def build(cls, task, seed: int = 0, **options) -> "NeuralSarsa":
+        """A fresh network for ``task``; its initial weights are drawn from ``seed`` unless the options give one."""
+        options.setdefault("seed", seed)
+        return cls(task, **options)
 
     def _extra_metadata(self) -> dict:
         L = self.kernel

@@ -254,7 +254,7 @@ class RBFSarsa(linear_sarsa.LinearLearner):
     by; see the module docstring).
     """
 
-    kind = "rbf-sarsa"
+    kind = "rbf"
     _module = None
     _structure_keys = ("num_tilings", "memory", "memory_size", "shared_weights", "radius")
     _hyper_keys = ("alpha", "gamma", "lam", "epsilon", "min_trace", "sigma", "spread")

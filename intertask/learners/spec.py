@@ -28,7 +28,8 @@ class TaskSpec:
     ----------
     name : a task name string, stored in weight files (e.g. ``"keepaway-3v2"``).
     variable_names : one name per state variable, in state-vector order.
-    tile_widths : CMAC tile width of each variable, in the variable's units.
+    tile_widths : CMAC tile width of each variable, in the variable's units
+        (only the tile-coding and RBF learners need them; ``None`` otherwise).
     max_values : largest value each variable takes (bounds the dense CMAC
         tile range and scales the neural network's inputs).
     n_actions : number of actions (Keepaway: hold + one pass per teammate).
@@ -36,16 +37,20 @@ class TaskSpec:
     min_values : smallest value of each variable (default all 0: Keepaway's
         distances and angles are non-negative).
     action_names : optional names of the actions.
+    task_options : optional JSON-ready settings of the task the learner was
+        made for (Keepaway: keepers, takers, field, server, ...), stored in
+        weight files so that a replay or an evaluation can rebuild the task.
     """
 
     name: str
     variable_names: tuple[str, ...]
-    tile_widths: tuple[float, ...]
+    tile_widths: tuple[float, ...] | None
     max_values: tuple[float, ...]
     n_actions: int
     n_agents: int = 1
     min_values: tuple[float, ...] | None = None
     action_names: tuple[str, ...] | None = None
+    task_options: dict | None = None
 
     def __post_init__(self):
         names = tuple(str(n) for n in self.variable_names)
@@ -58,6 +63,8 @@ class TaskSpec:
         for field in ("tile_widths", "max_values", "min_values"):
             value = getattr(self, field)
             if value is None:
+                if field == "tile_widths":
+                    continue
                 if field != "min_values":
                     raise ValueError(f"TaskSpec.{field} is required")
                 value = (0.0,) * n
@@ -70,7 +77,7 @@ class TaskSpec:
             if not all(math.isfinite(x) for x in value):
                 raise ValueError(f"TaskSpec.{field} must be finite, got {value}")
             object.__setattr__(self, field, value)
-        for v, w in enumerate(self.tile_widths):
+        for v, w in enumerate(self.tile_widths or ()):
             if w <= 0.0:
                 raise ValueError(
                     f"tile width of variable {names[v]!r} must be > 0, got {w}"
@@ -108,7 +115,7 @@ class TaskSpec:
         get = lambda k, d=None: getattr(task, k, d)  # noqa: E731
         missing = [
             k
-            for k in ("name", "variable_names", "tile_widths", "max_values", "n_actions")
+            for k in ("name", "variable_names", "max_values", "n_actions")
             if get(k) is None
         ]
         if missing:
@@ -116,23 +123,25 @@ class TaskSpec:
         return cls(
             name=get("name"),
             variable_names=tuple(get("variable_names")),
-            tile_widths=tuple(get("tile_widths")),
+            tile_widths=None if get("tile_widths") is None else tuple(get("tile_widths")),
             max_values=tuple(get("max_values")),
             n_actions=get("n_actions"),
             n_agents=n_agents if n_agents is not None else get("n_agents", 1),
             min_values=get("min_values"),
             action_names=get("action_names"),
+            task_options=get("task_options"),
         )
 
     def as_metadata(self) -> dict:
         return {
             "task": self.name,
             "variable_names": list(self.variable_names),
-            "tile_widths": list(self.tile_widths),
+            "tile_widths": None if self.tile_widths is None else list(self.tile_widths),
             "max_values": list(self.max_values),
             "min_values": list(self.min_values),
             "n_actions": self.n_actions,
             "n_agents": self.n_agents,
+            "task_options": self.task_options,
         }
 
 

@@ -216,3 +216,25 @@ def init_random(learner, low: float = 0.0, high: float = 0.5, seed: int = 0) -> 
     learner.reset_episodes()
 
 
+
+
+# The control initialisations as the learner registry calls them (``controls`` of a family):
+# f(learner, seed=..., **the control's values).
+def init_constant_control(learner, seed: int = 0, value: float = 1.0) -> None:
+    init_constant(learner, value)
+
+
+def init_random_control(learner, seed: int = 0, low: float = 0.0, high: float = 0.5) -> None:
+    init_random(learner, low, high, seed=seed)
+
+
+def check_random_control(values: dict) -> str | None:
+    """Why a random control's [low, high) is unusable, or None."""
+    import math
+
+    low, high = values.get("low", 0.0), values.get("high", 0.5)
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return f"low and high must be finite, got [{low}, {high})"
+    if not high > low:
+        return "high must be greater than low"
+    return None

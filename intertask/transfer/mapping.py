@@ -4,7 +4,12 @@ An :class:`InterTaskMapping` from a source task to a target task holds
 
 * ``chi_x``: for each target state variable, the source state variable it
   corresponds to, or ``None``;
-* ``chi_a``: for each target action, the source action, or ``None``.
+* ``chi_a``: for each target action, the source action, or ``None``;
+* ``chi_p``, where actions carry continuous parameters (HFO's
+  ``Dash(power, direction)``; :mod:`intertask.envs.spaces`): for each
+  parameter of a mapped target action, the parameter of its source action,
+  by default the one of the same name (``None`` where the source action has
+  no such parameter).  Integer actions have none and need nothing.
 
 A mapping may be partial (an *incomplete* mapping): target variables or
 actions left out, or mapped to ``None``, have no source.  Names are checked
@@ -43,6 +48,9 @@ class InterTaskMapping:
     chi_x: dict = field(default_factory=dict)
     chi_a: dict = field(default_factory=dict)
     name: str = "mapping"
+    source_parameters: dict = field(default_factory=dict)  # action -> its parameter names (parameterized actions)
+    target_parameters: dict = field(default_factory=dict)
+    chi_p: dict = field(default_factory=dict)  # (target action, target parameter) -> source parameter
 
     def __post_init__(self):
         chi_x = {t: self.chi_x.get(t) for t in self.target_variables}
@@ -61,10 +69,34 @@ class InterTaskMapping:
                 raise ValueError(f"mapping {self.name!r}: chi_A maps {key!r} to {val!r}, which the source task does not have (it has {', '.join(self.source_actions)})")
         object.__setattr__(self, "chi_x", chi_x)
         object.__setattr__(self, "chi_a", chi_a)
+        object.__setattr__(self, "chi_p", self._parameter_map(chi_a))
+
+    def _parameter_map(self, chi_a: dict) -> dict:
+        for (a, par) in self.chi_p:
+            if par not in self.target_parameters.get(a, ()):
+                raise ValueError(f"mapping {self.name!r}: chi_P names parameter {par!r} of target action {a!r}, which it does not have (it has: {', '.join(self.target_parameters.get(a, ())) or 'none'})")
+        out = {}
+        for a, src in chi_a.items():
+            for par in self.target_parameters.get(a, ()):
+                have = self.source_parameters.get(src, ()) if src is not None else ()
+                s = self.chi_p.get((a, par), par if par in have else None)
+                if s is not None and s not in have:
+                    raise ValueError(f"mapping {self.name!r}: chi_P maps {a}.{par} to {s!r}, which source action {src!r} does not have (it has: {', '.join(have) or 'none'})")
+                out[(a, par)] = None if src is None else s
+        return out
 
     @classmethod
-    def between(cls, source, target, chi_x: dict, chi_a: dict, name: str = "mapping") -> "InterTaskMapping":
-        """A mapping between two task-like objects (``variable_names``, ``action_names``)."""
+    def between(cls, source, target, chi_x: dict, chi_a: dict, name: str = "mapping", chi_p: dict | None = None) -> "InterTaskMapping":
+        """A mapping between two task-like objects (``variable_names``, ``action_names`` or an ``action_set``)."""
+        from intertask.envs.spaces import action_set_of
+
+        def params(task):
+            try:
+                acts = action_set_of(task)
+            except TypeError:
+                return {}
+            return {a: acts.parameter_names(a) for a in acts.names if acts.parameters[a]}
+
         return cls(
             _names(source, "variable_names"),
             _names(target, "variable_names"),
@@ -73,6 +105,9 @@ class InterTaskMapping:
             dict(chi_x),
             dict(chi_a),
             name,
+            params(source),
+            params(target),
+            dict(chi_p or {}),
         )
 
     # index views, for transfer functionals
@@ -108,7 +143,10 @@ class InterTaskMapping:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "chi_x": dict(self.chi_x), "chi_a": dict(self.chi_a)}
+        d = {"name": self.name, "chi_x": dict(self.chi_x), "chi_a": dict(self.chi_a)}
+        if self.chi_p:
+            d["chi_p"] = {f"{a}.{p}": s for (a, p), s in self.chi_p.items()}
+        return d
 
 
 _OBJECT = re.compile(r"\b([KT])(\d+)\b")

@@ -180,7 +180,7 @@ def load_learner(path):
     Raises FileNotFoundError naming the path when it does not exist, and
     ValueError when it is not a learner file.
     """
-    from intertask.learners import LEARNERS
+    from intertask.learners import LEARNERS, get_learner
     from intertask.learners.base import Learner
 
     p = Path(path)
@@ -188,7 +188,7 @@ def load_learner(path):
     kind = meta.get("kind")
     if not isinstance(kind, str) or kind not in LEARNERS:
         raise ValueError(f"{p} holds a learner of unknown kind {kind!r}; known kinds: {', '.join(sorted(LEARNERS))}")
-    return LEARNERS[kind].from_file(p)
+    return get_learner(kind).from_file(p)
 
 
 def _learner_policy(learner, task: Keepaway, seed: int) -> Callable[[int, np.ndarray], int]:

@@ -1,4 +1,4 @@
-"""Training keepers: one Keepaway world, one learner per keeper, a compiled loop.
+"""Keepaway's trainer of online SMDP learners: one world, one learner per keeper, a compiled loop.
 
 The loop (:func:`train_loop`) runs the task to its next event and hands it to
 the learner, with no Python in between::
@@ -12,23 +12,25 @@ the learner, with no Python in between::
 
 Time is counted as the papers count it: simulated hours, the sum of episode
 durations (10 cycles per second); wall-clock seconds are reported beside it.
+:class:`Trainer` is what the task registry hands the experiment harness for
+learners of kind ``online-smdp`` (``run(time=...)``, ``time``, ``log``).
 """
 
 from __future__ import annotations
 
-import time
+from time import perf_counter
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
-from intertask.envs.keepaway import core
+from intertask.envs.keepaway import cycle as core
 from intertask.envs.keepaway.env import ENDINGS, Keepaway
-from intertask.learners import LEARNERS, CMACSarsa, NeuralSarsa, RBFSarsa, dispatch
+from intertask.learners import dispatch
+from intertask.learners.registry import get_learner
 from intertask.rng import world_seeds
 
 CYCLES_PER_HOUR = 36_000
-FUNCTION_APPROXIMATORS = {"cmac": CMACSarsa, "rbf": RBFSarsa, "nn": NeuralSarsa}
 
 
 @njit(cache=True)
@@ -80,6 +82,17 @@ class EpisodeLog:
     @property
     def hold_s(self) -> np.ndarray:
         return self.duration / 10.0
+
+    # what the experiment harness reads of any trainer's log (intertask.experiments.metrics)
+    @property
+    def scores(self) -> np.ndarray:
+        """The metric of each episode: its hold time in seconds."""
+        return self.hold_s
+
+    @property
+    def times(self) -> np.ndarray:
+        """Training time at the end of each episode, in simulated hours."""
+        return self.hours
 
     @property
     def hours(self) -> np.ndarray:
@@ -134,6 +147,8 @@ class Trainer:
     def sim_hours(self) -> float:
         return self.cycles / CYCLES_PER_HOUR
 
+    time = sim_hours  # the harness's name: training time in the task's unit (simulated hours)
+
     def _grow(self, need: int) -> None:
         if need <= self.log_duration.size:
             return
@@ -146,13 +161,18 @@ class Trainer:
             new[: old.size] = old
             setattr(self, name, new)
 
-    def run(self, cycles: int | None = None, episodes: int | None = None) -> int:
-        """Run at most ``cycles`` more cycles and ``episodes`` more episodes; returns episodes logged."""
+    def run(self, cycles: int | None = None, episodes: int | None = None, time: float | None = None) -> int:
+        """Run at most ``cycles`` more cycles (or ``time`` more simulated hours, at least one cycle) and
+        ``episodes`` more episodes; returns episodes logged."""
+        if time is not None:
+            if cycles is not None:
+                raise ValueError("give run() cycles or time, not both")
+            cycles = max(1, int(round(time * CYCLES_PER_HOUR)))
         t = self.task
         stop = self.cycles + (cycles if cycles is not None else 10**15)
         max_ep = self.n_episodes + (episodes if episodes is not None else 10**15)
         before = self.n_episodes
-        t0 = time.perf_counter()
+        t0 = perf_counter()
         while True:
             self._grow(self.n_episodes + 4096)
             cap = min(max_ep, self.log_duration.size)
@@ -162,7 +182,7 @@ class Trainer:
             )
             if self.cycles >= stop or self.n_episodes >= max_ep:
                 break
-        self.wall_s += time.perf_counter() - t0
+        self.wall_s += perf_counter() - t0
         return self.n_episodes - before
 
     @property
@@ -172,17 +192,11 @@ class Trainer:
 
 
 def make_learner(fa: str, task: Keepaway, seed: int = 0, **kwargs):
-    """A fresh learner of family ``fa`` (cmac, rbf, nn) for the task's keepers."""
-    if fa not in FUNCTION_APPROXIMATORS:
-        raise ValueError(f"unknown function approximator {fa!r}; choose one of: {', '.join(FUNCTION_APPROXIMATORS)}")
-    cls = FUNCTION_APPROXIMATORS[fa]
-    if cls is NeuralSarsa:
-        kwargs.setdefault("seed", seed)
-    return cls(task, **kwargs)
-
-
-def learner_class(kind: str):
-    return LEARNERS[kind]
+    """A fresh learner of the registered family ``fa`` (cmac, rbf, nn) for the task's keepers."""
+    family = get_learner(fa)
+    if family.kind != "online-smdp":
+        raise ValueError(f"the Keepaway Sarsa trainer takes online SMDP learners, not {fa!r} ({family.kind})")
+    return family.new(task, seed=seed, **kwargs)
 
 
 @dataclass
@@ -208,7 +222,9 @@ class TrainResult:
             "field": [c.length, c.width],
             "server": self.task.params.version,
             "observation": self.task.observation,
-            "fa": self.fa,
+            "learner": self.fa,
+            "turnover": int(c.turnover_cycles),
+            "synch_mode": bool(c.synch_mode),
             "seed": self.seed,
             "episodes": len(log),
             "sim_hours": round(float(log.hours[-1]) if len(log) else 0.0, 4),
@@ -222,13 +238,12 @@ class TrainResult:
         }
 
 
-def train_keepaway(keepers=3, takers=2, fa="cmac", hours=30.0, seed=0, field=20.0, server=9, observation="noisy", learner_kwargs=None, progress=False) -> TrainResult:
+def train_keepaway(keepers=3, takers=2, fa="cmac", hours=30.0, seed=0, field=20.0, server=9, observation="noisy", learner_kwargs=None, progress=False, turnover=4, synch_mode=False) -> TrainResult:
     """Train fresh ``fa`` keepers for ``hours`` simulated hours (the papers' clock)."""
     if not (isinstance(hours, (int, float)) and np.isfinite(hours) and hours > 0):
         raise ValueError(f"hours must be a positive number of simulated hours, got {hours!r}")
-    if fa not in FUNCTION_APPROXIMATORS:
-        raise ValueError(f"unknown function approximator {fa!r}; choose one of: {', '.join(FUNCTION_APPROXIMATORS)}")
-    task = Keepaway(keepers, takers, field=field, server=server, policy="external", seed=seed, observation=observation)
+    get_learner(fa)  # an unknown learner is refused before the task is built
+    task = Keepaway(keepers, takers, field=field, server=server, turnover=turnover, policy="external", seed=seed, observation=observation, synch_mode=synch_mode)
     learner = make_learner(fa, task, seed=seed, **(learner_kwargs or {}))
     trainer = Trainer(task, learner, seed)
     total = int(round(hours * CYCLES_PER_HOUR))
