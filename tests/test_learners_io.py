@@ -65,7 +65,7 @@ def test_file_is_plain_arrays_with_metadata(name, tmp_path):
     assert meta["alpha"] == L.kernel.alpha and meta["epsilon"] == 0.01
     with zipfile.ZipFile(path) as z:
         assert not any(n.endswith(".pkl") for n in z.namelist())
-    assert LEARNERS[meta["kind"]] is type(L)
+    assert type(LEARNERS[meta["kind"]].from_file(path)) is type(L)
 
 
 def test_mismatched_files_are_refused_naming_the_difference(tmp_path):
@@ -86,14 +86,14 @@ def test_mismatched_files_are_refused_naming_the_difference(tmp_path):
         CMACSarsa(SPEC, shared_weights=True).load(path)
     with pytest.raises(ValueError, match="n_agents"):
         CMACSarsa(SPEC, n_agents=2).load(path)
-    with pytest.raises(ValueError, match="kind: file has 'cmac-sarsa'"):
+    with pytest.raises(ValueError, match="kind: file has 'cmac'"):
         RBFSarsa(SPEC).load(path)
     with pytest.raises(ValueError, match="alpha: file has 0.125, learner has 0.25"):
         CMACSarsa(SPEC, alpha=0.25).load(path)
     # hyper-parameters may be waived; sizes may not
     L = CMACSarsa(SPEC, alpha=0.25, epsilon=0.0).load(path, check_hyperparameters=False)
     assert L.kernel.alpha == 0.25 and L.weights.any()
-    with pytest.raises(ValueError, match="holds a 'cmac-sarsa'"):
+    with pytest.raises(ValueError, match="holds a 'cmac'"):
         NeuralSarsa.from_file(path)
 
 

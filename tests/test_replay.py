@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from intertask.envs.keepaway.env import Keepaway
-from intertask.envs.keepaway.players import hand_coded_action
+from intertask.envs.keepaway.policies import hand_coded_action
 from intertask.learners import CMACSarsa
 from intertask.rng import world_seeds
 from intertask.viz import Replay, load_learner, read_rcg, record, write_gif, write_html, write_png, write_rcg
@@ -59,7 +59,7 @@ def test_a_saved_learner_replays_with_its_own_random_stream(tmp_path):
     path = learner.save(tmp_path / "learner")
     loaded = load_learner(path)
     rep = record(3, 2, policy=loaded, episodes=2, seed=5)
-    assert rep.policy == "cmac-sarsa learner"
+    assert rep.policy == "cmac learner"
     # the same greedy decisions, fed through the native interface with the learner's stream of seed 5
     rng = world_seeds(5, 1, first_world=1 << 40)
     t = Keepaway(3, 2, policy="external", seed=5)
@@ -204,4 +204,4 @@ def test_replay_command_errors_are_one_line(tmp_path, capsys):
         replay_main(["replay", "--policy", "hand", "--learner", str(path), "--out", "x"])
     capsys.readouterr()
     assert replay_main(["replay", "--learner", str(path), "--out", str(tmp_path / "o"), "--episodes", "1"]) == 0
-    assert "cmac-sarsa learner (l.npz) keepers" in capsys.readouterr().out
+    assert "cmac learner (l.npz) keepers" in capsys.readouterr().out

@@ -1,6 +1,9 @@
 """What the learner classes share: the Python wrapper around a kernel, npz files.
 
-Every learner module (``cmac``, ``rbf``, ``neural``) defines
+:class:`Learner` is what any array-based learner shares (a kernel of arrays,
+metadata, weight files); :class:`SarsaLearner` adds what the online SMDP
+Sarsa(lambda) learners share.  Every Sarsa module (``cmac``, ``rbf``,
+``neural``) defines
 
 * a ``NamedTuple`` *kernel* of numpy arrays and scalars, the state that the
   compiled functions read and write (a NamedTuple, not a jitclass, so that
@@ -103,7 +106,11 @@ def _differences(expected: dict, found: dict, keys) -> list[str]:
 
 
 class Learner:
-    """Base of the learner classes (see the module docstring)."""
+    """Base of the learner classes: a kernel of arrays, metadata, ``.npz`` files (see the module docstring).
+
+    Nothing here is particular to one algorithm; :class:`SarsaLearner` adds
+    the online decisions and Sarsa's parameters.
+    """
 
     kind = ""
     _module = None  # the learner's module, whose compiled functions take the kernel
@@ -115,60 +122,6 @@ class Learner:
 
     spec: TaskSpec
     kernel: tuple
-
-    # ---- decisions (thin wrappers over the compiled functions) -------------
-    def _agent(self, agent) -> int:
-        n = self.spec.n_agents
-        if int(agent) != agent or not 0 <= agent < n:
-            raise ValueError(f"agent must be an integer in [0, {n}), got {agent!r}")
-        return int(agent)
-
-    @staticmethod
-    def _rng(rng, rng_i):
-        if not (isinstance(rng, np.ndarray) and rng.dtype == np.uint64 and rng.ndim == 1):
-            raise ValueError("rng must be a 1-d uint64 array from intertask.rng.world_seeds")
-        if int(rng_i) != rng_i or not 0 <= rng_i < rng.shape[0]:
-            raise ValueError(f"rng_i must index rng (length {rng.shape[0]}), got {rng_i!r}")
-        return int(rng_i)
-
-    def start_episode(self, agent, state, rng, rng_i=0) -> int:
-        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
-        s = check_state(state, self.spec.n_vars)
-        return int(self._module.start_episode(self.kernel, agent, s, rng, rng_i))
-
-    def step(self, agent, reward, state, rng, rng_i=0) -> int:
-        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
-        s = check_state(state, self.spec.n_vars)
-        if not self.kernel.in_episode[agent]:
-            raise ValueError(f"step() for agent {agent} before its start_episode()")
-        return int(self._module.step(self.kernel, agent, float(reward), s, rng, rng_i))
-
-    def end_episode(self, agent, reward) -> None:
-        self._module.end_episode(self.kernel, self._agent(agent), float(reward))
-
-    def greedy_action(self, agent, state, rng, rng_i=0) -> int:
-        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
-        s = check_state(state, self.spec.n_vars)
-        return int(self._module.greedy_action(self.kernel, agent, s, rng, rng_i))
-
-    def q_values(self, agent, state) -> np.ndarray:
-        """Q(s, a) of every action for ``agent`` (no learning, no random numbers)."""
-        s = check_state(state, self.spec.n_vars)
-        return np.array(self._module.q_values(self.kernel, self._agent(agent), s))
-
-    # ---- hyper-parameters ---------------------------------------------------
-    def set_hyperparameters(self, **changes) -> None:
-        """Change Sarsa parameters in place (e.g. ``epsilon=0`` to evaluate)."""
-        allowed = {"alpha", "gamma", "lam", "epsilon"}
-        unknown = set(changes) - allowed
-        if unknown:
-            raise ValueError(f"cannot change {sorted(unknown)}; changeable: {sorted(allowed)}")
-        if "lam" in changes and (changes["lam"] > 0) != (self.kernel.lam > 0):
-            raise ValueError("lam cannot be switched between 0 and > 0 after construction")
-        new = {k: getattr(self.kernel, k) for k in allowed}
-        new.update({k: float(v) for k, v in changes.items()})
-        check_hyperparameters(new["alpha"], new["gamma"], new["lam"], new["epsilon"])
-        self.kernel = self.kernel._replace(**{k: float(v) for k, v in changes.items()})
 
     # ---- files --------------------------------------------------------------
     def metadata(self) -> dict:
@@ -302,6 +255,73 @@ class Learner:
     @classmethod
     def _constructor_keys(cls) -> tuple[str, ...]:
         return (*cls._structure_keys, *cls._hyper_keys, *cls._info_keys)
+
+    def reset_episodes(self) -> None:
+        """Forget any episode in progress (weights are kept); a learner with episode state overrides it."""
+
+
+class SarsaLearner(Learner):
+    """An online SMDP learner of the Sarsa(lambda) family (kind ``online-smdp``).
+
+    What only these learners have: a decision at each SMDP step through the
+    compiled functions of their module, and Sarsa's alpha, gamma, lambda and
+    epsilon (:meth:`set_hyperparameters`).  The tile widths they may need
+    come from the task's :class:`TaskSpec`.
+    """
+
+    # ---- decisions (thin wrappers over the compiled functions) -------------
+    def _agent(self, agent) -> int:
+        n = self.spec.n_agents
+        if int(agent) != agent or not 0 <= agent < n:
+            raise ValueError(f"agent must be an integer in [0, {n}), got {agent!r}")
+        return int(agent)
+
+    @staticmethod
+    def _rng(rng, rng_i):
+        if not (isinstance(rng, np.ndarray) and rng.dtype == np.uint64 and rng.ndim == 1):
+            raise ValueError("rng must be a 1-d uint64 array from intertask.rng.world_seeds")
+        if int(rng_i) != rng_i or not 0 <= rng_i < rng.shape[0]:
+            raise ValueError(f"rng_i must index rng (length {rng.shape[0]}), got {rng_i!r}")
+        return int(rng_i)
+
+    def start_episode(self, agent, state, rng, rng_i=0) -> int:
+        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
+        s = check_state(state, self.spec.n_vars)
+        return int(self._module.start_episode(self.kernel, agent, s, rng, rng_i))
+
+    def step(self, agent, reward, state, rng, rng_i=0) -> int:
+        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
+        s = check_state(state, self.spec.n_vars)
+        if not self.kernel.in_episode[agent]:
+            raise ValueError(f"step() for agent {agent} before its start_episode()")
+        return int(self._module.step(self.kernel, agent, float(reward), s, rng, rng_i))
+
+    def end_episode(self, agent, reward) -> None:
+        self._module.end_episode(self.kernel, self._agent(agent), float(reward))
+
+    def greedy_action(self, agent, state, rng, rng_i=0) -> int:
+        agent, rng_i = self._agent(agent), self._rng(rng, rng_i)
+        s = check_state(state, self.spec.n_vars)
+        return int(self._module.greedy_action(self.kernel, agent, s, rng, rng_i))
+
+    def q_values(self, agent, state) -> np.ndarray:
+        """Q(s, a) of every action for ``agent`` (no learning, no random numbers)."""
+        s = check_state(state, self.spec.n_vars)
+        return np.array(self._module.q_values(self.kernel, self._agent(agent), s))
+
+    # ---- hyper-parameters ---------------------------------------------------
+    def set_hyperparameters(self, **changes) -> None:
+        """Change Sarsa parameters in place (e.g. ``epsilon=0`` to evaluate)."""
+        allowed = {"alpha", "gamma", "lam", "epsilon"}
+        unknown = set(changes) - allowed
+        if unknown:
+            raise ValueError(f"cannot change {sorted(unknown)}; changeable: {sorted(allowed)}")
+        if "lam" in changes and (changes["lam"] > 0) != (self.kernel.lam > 0):
+            raise ValueError("lam cannot be switched between 0 and > 0 after construction")
+        new = {k: getattr(self.kernel, k) for k in allowed}
+        new.update({k: float(v) for k, v in changes.items()})
+        check_hyperparameters(new["alpha"], new["gamma"], new["lam"], new["epsilon"])
+        self.kernel = self.kernel._replace(**{k: float(v) for k, v in changes.items()})
 
     def reset_episodes(self) -> None:
         """Forget every agent's current episode (weights are kept)."""

@@ -218,7 +218,7 @@ def active_features(L, agent, a, idx, phi):
 import numpy as np  # noqa: E402
 
 from intertask.learners import tile_coding  # noqa: E402
-from intertask.learners.base import Learner  # noqa: E402
+from intertask.learners.base import SarsaLearner  # noqa: E402
 
 
 def allocate(n_agents, n_sets, n_actions, n_vars, n_blk, num_tilings, n_active, n_weights,
@@ -245,7 +245,7 @@ def allocate(n_agents, n_sets, n_actions, n_vars, n_blk, num_tilings, n_active, 
     )
 
 
-class LinearLearner(Learner):
+class LinearLearner(SarsaLearner):
     """Shared Python side of the CMAC and RBF learners (tile addressing)."""
 
     _weight_fields = ("w",)

@@ -75,7 +75,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from intertask.learners.base import Learner, agent_weight_sets, check_hyperparameters, check_memory, is_whole
+from intertask.learners.base import SarsaLearner, agent_weight_sets, check_hyperparameters, check_memory, is_whole
 from intertask.learners.policy import argmax_random_ties, epsilon_greedy
 from intertask.learners.spec import TaskSpec
 from intertask.rng import uniform01, world_seeds
@@ -283,7 +283,7 @@ def _init_weights(W1, b1, W2, b2, init_range, rng):
             b2[ws, o] = init_range * (2.0 * uniform01(rng, ws) - 1.0)
 
 
-class NeuralSarsa(Learner):
+class NeuralSarsa(SarsaLearner):
     """SMDP Sarsa(lambda) with a sigmoid-hidden, linear-output network.
 
     Parameters
