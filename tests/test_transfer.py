@@ -134,20 +134,32 @@ def test_rho_neural_copies_named_inputs_and_old_units_and_averages_new_weights()
     assert np.array_equal(t["W1"][:3, 2], s["W1"][:, 0]) and np.array_equal(t["W2"][2, :3], s["W2"][1])
 
 
-def test_real_3v2_to_4v3_transfer_changes_greedy_choices(tasks):
+def test_transfer_carries_the_source_keepers_greedy_choices(tasks):
     s, t, _ = tasks
-    src = CMACSarsa(s)
-    tgt = CMACSarsa(t)
-    w = src.weights[0]
     rng = np.random.default_rng(0)
-    w[:] = rng.normal(0, 1, w.size)
-    rho_linear(src, tgt, keepaway_mapping(s, t))
-    st = np.array([5.0, 6, 8, 3, 4, 6, 7, 8, 5, 6, 4, 20, 30.0])
-    st4 = np.concatenate([st[:3], [8.5], st[3:5], [5.0], st[5:7], [7.5], st[7:9], [9.0], st[9:11], [5.0], st[11:13], [25.0]])
-    q_src = src.q_values(0, st)
-    q_tgt = tgt.q_values(2, st4)
-    assert q_tgt.shape == (4,) and np.all(np.isfinite(q_tgt)) and np.any(q_tgt != 0)
-    assert q_src.shape == (3,)
+    src = CMACSarsa(s)
+    src.weights[0][:] = rng.normal(0, 1, src.weights[0].size)
+    names_s, names_t = list(s.variable_names), list(t.variable_names)
+
+    def states(n):
+        return [rng.uniform(0, 1, len(names_s)) * np.array(s.max_values) for _ in range(n)]
+
+    # 3v2 -> 3v2: the identity mapping copies every weight, so every greedy choice is the source's
+    same = CMACSarsa(Keepaway(3, 2, field=25.0, policy="external"))
+    rho_linear(src, same, keepaway_mapping(s, s))
+    for x in states(100):
+        assert np.argmax(same.q_values(0, x)) == np.argmax(src.q_values(0, x))
+    # 3v2 -> 4v3 on states where K4 and T3 stand where chi_X says (K3's and T2's values): the target's
+    # choice among hold / pass K2 / pass K3 is the source's in most states (chance: one in three);
+    # not in all, since the duplicated variables' tiles add their own source weights to each action
+    m = keepaway_mapping(s, t)
+    tgt = CMACSarsa(t)
+    rho_linear(src, tgt, m)
+    agree = 0
+    for x in states(300):
+        x4 = np.array([x[names_s.index(m.chi_x[v])] for v in names_t])
+        agree += int(np.argmax(tgt.q_values(2, x4)[:3]) == np.argmax(src.q_values(0, x)))
+    assert agree >= 0.7 * 300  # 0.81 measured
 
 
 def test_controls_set_every_weight():
