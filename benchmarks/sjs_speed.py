@@ -21,7 +21,7 @@ import numpy as np
 
 from intertask.envs.sjs.env import ServerJobScheduling
 from intertask.envs.sjs.evaluate import evaluate, evaluate_networks
-from intertask.envs.sjs.networks import FeedForwardNetworks
+from intertask.networks import FeedForwardNetworks
 
 
 def _best(repeats, fn, *args):

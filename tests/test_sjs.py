@@ -16,7 +16,7 @@ from intertask.envs.sjs.cli import main as sjs_main
 from intertask.envs.sjs.env import ServerJobScheduling
 from intertask.envs.sjs.evaluate import evaluate, evaluate_networks
 from intertask.envs.sjs.gym_env import ServerJobSchedulingEnv
-from intertask.envs.sjs.networks import FeedForwardNetworks
+from intertask.networks import FeedForwardNetworks
 from intertask.envs.sjs.utilities import PROVISIONAL_V1, load_curves, make_curves
 
 LINEAR = make_curves("linear-test", {1: [[0, 0], [200, -200]], 2: [[0, 0], [200, -400]]})  # u = -t, -2t: rewards read off by hand
@@ -332,13 +332,34 @@ def test_the_task_registry_entry():
     task = family.build({"job_types": 4}, {}, seed=3)
     assert task.job_types == 4 and task.curves.name == "provisional-v1" and task.seed == 3
     assert family.object_names(task) == {"job type": ("job1", "job2", "job3", "job4")}
-    assert family.metric.higher_is_better and family.time_unit == "generations" and family.trainers == {}
+    assert family.metric.higher_is_better and family.time_unit == "generations"
+    assert set(family.trainers) == {"population"} and family.mappings == ("full", "incomplete")
     assert family.section["job_types"].check(3, "source.job_types") is not None
     assert family.metric.check_threshold(-8150) is None and family.metric.check_threshold(10) is not None
     from intertask._lazy import resolve
 
     check_pair = resolve(family.check_pair)
     assert check_pair({"job_types": 2}, {"job_types": 4}) is None and check_pair({"job_types": 4}, {"job_types": 2}) is not None
+
+
+def test_the_hand_coded_mappings_of_seed_002():
+    from intertask.envs.registry import get_task
+
+    family = get_task("sjs")
+    src, tgt = family.build({"job_types": 2}, {}, 0), family.build({"job_types": 4}, {}, 0)
+    full = family.build_mapping(src, tgt, "full")
+    # chi_H: type 1 -> 1 and 3, type 2 -> 2 and 4, the same age range, for counts and actions
+    assert full.chi_x["job3_age50-99"] == "job1_age50-99" and full.chi_x["job4_age150-199"] == "job2_age150-199"
+    assert full.chi_x["job2_age0-49"] == "job2_age0-49" and full.chi_a["serve_job4_age100-149"] == "serve_job2_age100-149"
+    assert full.is_complete and full.variable_index_map() == [0, 1, 2, 3, 4, 5, 6, 7] * 2 and full.action_index_map() == [0, 1, 2, 3, 4, 5, 6, 7] * 2
+    part = family.build_mapping(src, tgt, "incomplete")
+    # chi_I: types 1 and 2 to themselves, types 3 and 4 unmapped
+    assert part.variable_index_map() == list(range(8)) + [None] * 8 and part.action_index_map() == list(range(8)) + [None] * 8
+    assert not part.is_complete
+    with pytest.raises(ValueError, match="no mapping 'learned'"):
+        family.build_mapping(src, tgt, "learned")
+    with pytest.raises(ValueError, match="same age ranges"):
+        family.build_mapping(src, family.build({"job_types": 4}, {"age_ranges": 5}, 0), "full")
 
 
 def _cli(argv, capsys):

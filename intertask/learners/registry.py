@@ -137,3 +137,20 @@ for _name, _title, _cls, _rho, _opts in (
             controls=_SARSA_CONTROLS,
         )
     )
+
+
+# NEAT policy search (seeds 001 and 002): a population learner, transferred by Algorithm 1.
+register_learner(
+    LearnerFamily(
+        name="neat",
+        title="NEAT policy search (neat-python)",
+        kind="population",
+        build="intertask.learners.neat:build",
+        load="intertask.learners.neat:load",
+        transfer="intertask.transfer.neat:rho_population",
+        transfer_options={
+            "links": Field(str, default="full", choices=("full", "half"), help="full: Algorithm 1; half: seed 002 §6.1's half-links (known inputs to known outputs, novel to novel)"),
+            "fill": Field(str, default="unmapped", choices=("unmapped", "all"), help="rho_I's random fill: pairs with an unmapped input or output (seed 002 fn 2), or every unconnected pair (the literal reading)"),
+        },
+    )
+)

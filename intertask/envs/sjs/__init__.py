@@ -48,8 +48,9 @@ left in the queue).
 * :mod:`.utilities` -- curve sets: the provisional default, files, validation
 * :mod:`.core` -- the compiled kernels (queue, state, serving, whole episodes)
 * :mod:`.env` -- :class:`ServerJobScheduling` (names, settings) and :class:`SJSBatch` (batched step API)
-* :mod:`.networks` -- a population of feed-forward networks as arrays, for the compiled loop
-* :mod:`.evaluate` -- baselines (random, fifo, greedy) and network populations, batched and seeded
+* :mod:`.evaluate` -- baselines (random, fifo, greedy) and network populations
+  (:class:`intertask.networks.FeedForwardNetworks`), batched and seeded
+* :mod:`.training` -- the generational trainer of population learners (NEAT), seed 002 §6's protocol
 * :mod:`.gym_env` -- ``intertask/ServerJobScheduling-v0``
 * :mod:`.task` -- the task registry entry;  :mod:`.cli` -- ``intertask sjs eval``;  :mod:`.plot` -- the curves' figure
 

@@ -36,6 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
+from intertask.networks import ACT_IDENTITY, ACT_RELU, ACT_SIGMOID, ACT_TANH, ACTIVATIONS  # noqa: F401  (ACTIVATIONS: re-exported)
 from intertask.rng import mix64, randint, uniform01
 
 # policies of the compiled episode loop
@@ -45,12 +46,7 @@ POLICY_GREEDY = 2  # the job whose utility would fall most if it waited one more
 POLICY_NETWORK = 3  # a feed-forward network per episode: argmax of its outputs over the non-empty bins
 POLICIES = {"random": POLICY_RANDOM, "fifo": POLICY_FIFO, "greedy": POLICY_GREEDY}
 
-# node activations of POLICY_NETWORK (the functions neat-python gives these names)
-ACT_IDENTITY = 0
-ACT_SIGMOID = 1  # 1 / (1 + exp(-5 z)), z clamped to +-12 (i.e. 5z to +-60)
-ACT_TANH = 2  # tanh(2.5 z)
-ACT_RELU = 3
-ACTIVATIONS = {"identity": ACT_IDENTITY, "sigmoid": ACT_SIGMOID, "tanh": ACT_TANH, "relu": ACT_RELU}
+# node activations of POLICY_NETWORK are the codes of the shared phenotype, intertask.networks.ACTIVATIONS
 
 _POLICY_SALT = np.uint64(0x5D1B5E3A9C0F7A11)  # separates an episode's policy stream from its job stream
 

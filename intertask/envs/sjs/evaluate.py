@@ -24,7 +24,7 @@ import numpy as np
 
 from intertask.envs.sjs import core
 from intertask.envs.sjs.env import ServerJobScheduling
-from intertask.envs.sjs.networks import FeedForwardNetworks
+from intertask.networks import FeedForwardNetworks
 
 CHUNK_EPISODES = 2_000  # episodes per compiled call (memory: 200 job types each)
 INPUT_SCALE = 0.01  # network inputs are the bin counts / 100 (a queue holds at most 100 jobs); the same in every task size, so copied weights keep their meaning

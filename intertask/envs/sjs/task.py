@@ -6,8 +6,14 @@ target), the task options read from a spec's ``[protocol]`` (``utilities``:
 the curve set, ``age_ranges``), the factory, the mapping objects (the job
 types ``job1 .. jobJ``) and the metric: the episode's utility, the sum of the
 served jobs' utilities, negative, higher is better.  Training time is counted
-in NEAT generations.  No trainer and no hand-coded mapping is registered yet:
-they come with the NEAT learner (issue 18, parts 2-3).
+in NEAT generations; the trainer of ``population`` learners (NEAT) is
+:mod:`.training`.  The mappings (seed 002 §6.1), between J and J' >= J job
+types, object by object and age range by age range:
+
+* ``full`` (chi_H): target job type t -> source type ((t - 1) mod J) + 1, so
+  2 -> 4 maps types 1 and 3 to 1, types 2 and 4 to 2 -- state counts and
+  actions, the same age range;
+* ``incomplete`` (chi_I): types 1..J to themselves, the novel types unmapped.
 """
 
 from __future__ import annotations
@@ -39,6 +45,42 @@ def check_pair(source: dict, target: dict) -> str | None:
     return None
 
 
+def source_job_type(target_type: int, source_types: int, incomplete: bool = False) -> int | None:
+    """chi on job types (1-based): the source type of a target type, or None (incomplete, novel type)."""
+    if target_type <= source_types:
+        return target_type
+    return None if incomplete else (target_type - 1) % source_types + 1
+
+
+def job_type_mapping(source_task, target_task, object_map: dict[int, int | None], name: str):
+    """The InterTaskMapping that renames job types by ``object_map`` (target type -> source type), same age range."""
+    from intertask.transfer.mapping import InterTaskMapping
+
+    ranges = source_task.age_ranges
+    if target_task.age_ranges != ranges:
+        raise ValueError(f"SJS mappings need the same age ranges in both tasks, got {ranges} and {target_task.age_ranges}")
+    src_vars, src_acts = source_task.variable_names, source_task.action_names
+    chi_x, chi_a = {}, {}
+    for t in range(1, target_task.job_types + 1):
+        s = object_map.get(t)
+        for r in range(ranges):
+            tv = target_task.variable_names[(t - 1) * ranges + r]
+            ta = target_task.action_names[(t - 1) * ranges + r]
+            chi_x[tv] = None if s is None else src_vars[(s - 1) * ranges + r]
+            chi_a[ta] = None if s is None else src_acts[(s - 1) * ranges + r]
+    return InterTaskMapping.between(source_task, target_task, chi_x, chi_a, name=name)
+
+
+def mapping(source_task, target_task, kind: str):
+    """Seed 002 §6.1's hand-coded mapping (``full``: chi_H) or the incomplete one (``incomplete``: chi_I)."""
+    J, Jt = source_task.job_types, target_task.job_types
+    if Jt < J:
+        raise ValueError(f"SJS mappings go from fewer to more job types: {J} -> {Jt}")
+    incomplete = kind == "incomplete"
+    objects = {t: source_job_type(t, J, incomplete) for t in range(1, Jt + 1)}
+    return job_type_mapping(source_task, target_task, objects, f"sjs {J} -> {Jt} job types ({kind})")
+
+
 def objects(task) -> dict[str, tuple[str, ...]]:
     return dict(task.objects)
 
@@ -52,9 +94,9 @@ SJS = register_task(
         make="intertask.envs.sjs.task:make",
         metric=Metric("utility", "utility", higher_is_better=True, bounds=(-math.inf, 0.0)),
         time_unit="generations",
-        trainers={},
-        mappings=(),
-        mapping=None,
+        trainers={"population": "intertask.envs.sjs.training:Trainer"},
+        mappings=("full", "incomplete"),
+        mapping="intertask.envs.sjs.task:mapping",
         objects="intertask.envs.sjs.task:objects",
         check_pair="intertask.envs.sjs.task:check_pair",
     )
