@@ -42,7 +42,7 @@ import gymnasium as gym
 
 import intertask.envs  # noqa: F401  (registers the ids)
 from intertask.envs.keepaway.env import Decision, Keepaway
-from intertask.envs.keepaway.players import hand_coded_action
+from intertask.envs.keepaway.policies import hand_coded_action
 
 
 def native_compiled(n, m, episodes, seed):

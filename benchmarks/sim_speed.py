@@ -16,7 +16,7 @@ import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from intertask.envs.keepaway import core  # noqa: E402
+from intertask.envs.keepaway import cycle  # noqa: E402
 from intertask.envs.keepaway.env import Keepaway  # noqa: E402
 
 REAL_TIME_CYCLES_PER_S = 10.0
@@ -24,12 +24,12 @@ REAL_TIME_CYCLES_PER_S = 10.0
 
 def measure(keepers, takers, field, worlds, server, seconds, observation):
     task = Keepaway(keepers, takers, field=field, server=server, policy="hand", n_worlds=worlds, seed=1, observation=observation)
-    core.run_cycles(task.params, task.config, task.state, 5)  # compile / warm up
+    cycle.run_cycles(task.params, task.config, task.state, 5)  # compile / warm up
     per_call = max(1, int(20_000 / worlds))
     cycles = 0
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds:
-        core.run_cycles(task.params, task.config, task.state, per_call)
+        cycle.run_cycles(task.params, task.config, task.state, per_call)
         cycles += per_call * worlds
     wall = time.perf_counter() - t0
     return cycles / wall

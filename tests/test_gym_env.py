@@ -17,7 +17,7 @@ from gymnasium.vector import AutoresetMode  # noqa: E402
 from intertask.envs import GYMNASIUM_ID  # noqa: E402
 from intertask.envs.keepaway.env import Keepaway  # noqa: E402
 from intertask.envs.keepaway.gym_env import KeepawayEnv, KeepawayVectorEnv  # noqa: E402
-from intertask.envs.keepaway.players import hand_coded_action  # noqa: E402
+from intertask.envs.keepaway.policies import hand_coded_action  # noqa: E402
 
 SIZES = [(3, 2), (4, 3), (5, 4)]
 
@@ -228,6 +228,67 @@ def test_bad_input_gives_clear_errors():
     with pytest.raises(ValueError, match="max_episode_s"):
         gym.make_vec(GYMNASIUM_ID, num_envs=2, max_episode_steps=100)
 
+
+
+BAD_ARGUMENTS = [  # (make arguments, what the error must say)
+    ({"keepers": 3.5}, "keepers must be an integer"),
+    ({"keepers": "3"}, "keepers must be an integer"),
+    ({"keepers": True}, "keepers must be an integer"),
+    ({"takers": 2.0}, "takers must be an integer"),
+    ({"keepers": 1}, "at least 2 keepers"),
+    ({"field": float("nan")}, "must be a finite number"),
+    ({"field": float("inf")}, "must be a finite number"),
+    ({"field": (20.0, float("-inf"))}, "field width must be a finite number"),
+    ({"field": "25x"}, "must be a number of metres"),
+    ({"field": True}, "must be a number of metres"),
+    ({"field": 5.0}, "too small"),
+    ({"observation": "full", "synch_mode": True}, "synch_mode is the see schedule of the noisy observation"),
+    ({"synch_mode": "yes"}, "synch_mode must be True or False"),
+    ({"max_episode_s": "long"}, "max_episode_s"),
+]
+
+
+@pytest.mark.parametrize("kwargs, message", BAD_ARGUMENTS, ids=[repr(k) for k, _ in BAD_ARGUMENTS])
+def test_bad_arguments_name_the_problem(kwargs, message):
+    from intertask.envs.keepaway.env import make_task_config
+
+    for make in (lambda: gym.make(GYMNASIUM_ID, **kwargs), lambda: gym.make_vec(GYMNASIUM_ID, num_envs=2, **kwargs)):
+        with pytest.raises(ValueError, match=message):
+            make()
+    args = {"keepers": 3, "takers": 2, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        make_task_config(**args)
+
+
+def _closed(env):
+    env.close()
+    return env
+
+
+BAD_CALLS = [  # (name, the call on a fresh env, the error, what it must say)
+    ("reset option", lambda env: env.reset(seed=0, options={"bogus": 1}), ValueError, "unknown option.*'bogus'"),
+    ("reset options not a dict", lambda env: env.reset(options=[1]), TypeError, "options as a dict"),
+    ("step after close", lambda env: (env.reset(seed=0), _closed(env).step(0)), gym.error.ClosedEnvironmentError, r"step\(\) after close"),
+    ("reset after close", lambda env: _closed(env).reset(seed=0), gym.error.ClosedEnvironmentError, r"reset\(\) after close"),
+]
+
+
+@pytest.mark.parametrize("what, call, error, message", BAD_CALLS, ids=[c[0] for c in BAD_CALLS])
+def test_bad_calls_are_refused(what, call, error, message):
+    with pytest.raises(error, match=message):
+        call(gym.make(GYMNASIUM_ID))
+    venv = KeepawayVectorEnv(2)
+    vcall = (lambda e: (e.reset(seed=0), _closed(e).step(np.zeros(2, dtype=np.int64)))) if what == "step after close" else call
+    with pytest.raises(error, match=message):
+        vcall(venv)
+
+
+def test_options_none_or_empty_and_close_twice_are_fine():
+    env = KeepawayEnv(3, 2)
+    env.reset(seed=0, options=None)
+    env.reset(seed=0, options={})
+    env.close()
+    env.close()
 
 def test_render_rgb_array():
     env = gym.make(GYMNASIUM_ID, render_mode="rgb_array")

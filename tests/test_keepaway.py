@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from intertask.envs.keepaway import core
+from intertask.envs.keepaway import beliefs, cycle, referee, state
 from intertask.envs.keepaway.env import Decision, EpisodeEnd, Keepaway, make_task_config
 from intertask.envs.keepaway.evaluate import evaluate
-from intertask.envs.keepaway.players import hand_coded_action
-from intertask.envs.keepaway.predict import kick_speed_to_travel
+from intertask.envs.keepaway.policies import hand_coded_action
+from intertask.players.perception import cycle_letter, fresh_see
+from intertask.players.predict import CMD_KICK, kick_speed_to_travel
 from intertask.envs.keepaway.variables import action_names, state_variables
 
 
@@ -76,7 +77,7 @@ def test_referee_ball_out_ends_the_episode():
     _place(task, (10.0, 0.0), [(5, 5), (-5, -5), (5, -5)], [(-9, 9), (-8, 9)])
     start = S.episode_start[0]
     S.cycle[0] = start + 37
-    assert core.referee(p, cfg, S, 0)
+    assert referee.referee(p, cfg, S, 0)
     assert S.last_duration[0] == 37 and S.last_taken[0] == 0
     assert S.episodes[0] == 1 and S.episode_start[0] == start + 37
     assert np.allclose(S.ball_pos[0], [-6, -6])  # field reset at once
@@ -90,7 +91,7 @@ def test_referee_turnover_after_the_count_is_declared_one_cycle_late(turnover):
     ended_at = None
     for c in range(1, 10):
         S.cycle[0] += 1
-        if core.referee(p, cfg, S, 0):
+        if referee.referee(p, cfg, S, 0):
             ended_at = c
             break
     assert ended_at == turnover + 1  # take_time reaches the count, then the next check ends it
@@ -102,13 +103,13 @@ def test_referee_keeper_possession_resets_take_time_and_no_one_keeps_it():
     p, cfg, S = task.params, task.config, task.state
     _place(task, (0.0, 0.0), [(5, 5), (-5, -5), (5, -5)], [(0.5, 0.0), (-8, 9)])
     for _ in range(3):
-        core.referee(p, cfg, S, 0)
+        referee.referee(p, cfg, S, 0)
     assert S.take_time[0] == 3
     S.pos[0, 3] = (5.0, 0.0)  # nobody near the ball: take_time is kept
-    core.referee(p, cfg, S, 0)
+    referee.referee(p, cfg, S, 0)
     assert S.take_time[0] == 3
     S.pos[0, 0] = (0.6, 0.0)  # a keeper has it
-    core.referee(p, cfg, S, 0)
+    referee.referee(p, cfg, S, 0)
     assert S.take_time[0] == 0
 
 
@@ -117,7 +118,7 @@ def test_referee_possession_radius_option():
     for radius, expected in ((None, 1), (0.7, 0)):
         task = Keepaway(3, 2, possession_radius=radius)
         _place(task, (0.0, 0.0), [(5, 5), (-5, -5), (5, -5)], [(0.9, 0.0), (-8, 9)])
-        core.referee(task.params, task.config, task.state, 0)
+        referee.referee(task.params, task.config, task.state, 0)
         assert task.state.take_time[0] == expected
     # naming the kickable area explicitly plays the same episodes as the default
     a = Keepaway(3, 2, policy="hold", seed=4).run_episodes(40)[0]
@@ -184,7 +185,7 @@ def test_smdp_rewards_are_cycles_since_the_keepers_last_action():
             n_dec += 1
             k = ev.keeper
             if ev.reward == -1:
-                assert S.t_last_action[0, k] == core.UNKNOWN_TIME
+                assert S.t_last_action[0, k] == state.UNKNOWN_TIME
             else:
                 # 0 for the second decision of a cycle whose see arrives after its sense_body
                 assert ev.reward == ev.cycle - S.t_last_action[0, k] >= 0
@@ -265,9 +266,11 @@ def test_bad_policy_and_episode_count():
 def test_cli_errors_are_one_line(capsys):
     from intertask.cli import main
 
-    assert main(["keepaway", "eval", "--keepers", "1"]) == 2
+    with pytest.raises(SystemExit) as exc:  # refused by the flag's own type, before any work
+        main(["keepaway", "eval", "--keepers", "1"])
+    assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert "at least 2 keepers" in err and "Traceback" not in err
+    assert "--keepers must be at least 2" in err and "Traceback" not in err
     with pytest.raises(SystemExit):
         main(["keepaway", "eval", "--episodes", "0"])
     assert "--episodes must be at least 1" in capsys.readouterr().err
@@ -286,7 +289,7 @@ def test_cli_eval_json(capsys):
 
 
 def test_observed_distance_is_the_servers_double_quantization():
-    from intertask.envs.keepaway.perception import observed_distance
+    from intertask.players.perception import observed_distance
 
     # exp(Q(ln 10, 0.1)) = exp(2.3) = 9.974 -> 10.0; exp(Q(ln 20, 0.1)) = exp(3.0) = 20.09 -> 20.1
     assert observed_distance(10.0, 0.1) == pytest.approx(10.0)
@@ -303,9 +306,9 @@ def test_noisy_mode_sees_two_cycles_in_three_and_predicts_between():
     sees = []
     errors = []
     for _ in range(60):
-        core.advance(task.params, task.config, S, 0, 0, 1)
-        core._begin_cycle(task.params, task.config, S, 0)  # what the players believe this cycle
-        sees.append(bool(core.fresh_see(S, 0, 0)))
+        cycle.advance(task.params, task.config, S, 0, 0, 1)
+        cycle._begin_cycle(task.params, task.config, S, 0)  # what the players believe this cycle
+        sees.append(bool(fresh_see(S, 0, 0)))
         # keeper 0's estimate of taker 1 vs the truth (not in a new episode's first cycle: the
         # referee's reset makes every estimate unknown until a see, and the players search)
         if S.episode_start[0] != S.cycle[0]:
@@ -359,8 +362,8 @@ def test_reach_bound_covers_every_simulated_run(server):
     # The interception search skips runs that reach_bound proves hopeless, so it must bound
     # the players' motion model from above for any start and target, or episodes would change.
     from intertask.envs.keepaway.env import keepaway_server_params
-    from intertask.envs.keepaway.predict import move_step, player_model
-    from intertask.envs.keepaway.skills import reach_bound
+    from intertask.players.predict import move_step, player_model
+    from intertask.players.skills import reach_bound
 
     pm = player_model(keepaway_server_params(server))
     rng = np.random.default_rng(server)
@@ -386,13 +389,13 @@ def test_reach_bound_covers_every_simulated_run(server):
 
 
 def _beliefs(S):
-    from intertask.envs.keepaway.predict import View
+    from intertask.players.predict import View
 
     return View(S.bel_ball_pos, S.bel_ball_vel, S.bel_pos, S.bel_vel, S.bel_body, S.bel_ls_pos, S.bel_ls_vel, S.bel_ls_body, S.bel_ls_age, S.bel_ls_pos_age)
 
 
 def test_a_pass_kick_is_announced_and_a_hold_kick_is_not():
-    from intertask.envs.keepaway.perception import pass_message
+    from intertask.players.perception import pass_message
 
     task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
     S = task.state
@@ -414,7 +417,7 @@ def test_a_pass_kick_is_announced_and_a_hold_kick_is_not():
 
 def test_an_announced_pass_is_heard_as_the_say_message_codes_it():
     """SayMsgDataTypes.h: 73 characters per number, truncated, read back as the step's lower edge."""
-    from intertask.envs.keepaway.perception import SAY_VEL, SAY_X, SAY_Y, say_decode
+    from intertask.players.perception import SAY_VEL, SAY_X, SAY_Y, say_decode
 
     # x = 2.0: (55 / 106) * 73 = 37.88 -> 37 -> 37 / 73 * 106 - 53 = 0.726
     assert say_decode(2.0, *SAY_X) == pytest.approx(0.72603, abs=1e-4)
@@ -431,7 +434,7 @@ def test_an_announced_pass_is_heard_as_the_say_message_codes_it():
     S = task.state
     seen = 0
     for _ in range(400):
-        core.run_cycles(task.params, task.config, S, 1)
+        cycle.run_cycles(task.params, task.config, S, 1)
         for k in range(3):
             if S.said_pass[0, k] and S.said_cycle[0, k] == S.cycle[0] - 1:
                 x, y, vx, vy = S.said_ball[0, k]
@@ -450,7 +453,7 @@ def test_a_keeper_goes_on_with_its_fastest_teammate_until_a_see_a_heard_ball_or_
     S, p, cfg = task.state, task.params, task.config
     kept = renewed = 0
     for _ in range(3000):
-        letter = core.cycle_letter(S, 0)
+        letter = cycle_letter(S, 0)
         now = int(S.cycle[0])
         heard_possible = any(S.said_pass[0, j] and S.said_cycle[0, j] == now - 1 for j in range(3))
         planted = -1
@@ -460,12 +463,12 @@ def test_a_keeper_goes_on_with_its_fastest_teammate_until_a_see_a_heard_ball_or_
                 S.fastest_mate[0, k] = (S.fastest_mate[0, k] + 1) % 3  # an answer a fresh search may not give
                 break
         if planted < 0:
-            core.run_cycles(p, cfg, S, 1)
+            cycle.run_cycles(p, cfg, S, 1)
             continue
         value = int(S.fastest_mate[0, planted])
-        ended = core.run_cycles(p, cfg, S, 1)
+        ended = cycle.run_cycles(p, cfg, S, 1)
         after = int(S.fastest_mate[0, planted])
-        kicked = S.last_kind[0, planted] == core.CMD_KICK
+        kicked = S.last_kind[0, planted] == CMD_KICK
         if letter == 2 and not heard_possible and not ended and not kicked:
             assert after == value  # kept: nothing made it stale
             kept += 1
@@ -474,27 +477,27 @@ def test_a_keeper_goes_on_with_its_fastest_teammate_until_a_see_a_heard_ball_or_
     assert kept > 50 and renewed > 50
     # synchronous, phase 1: the see of B arrives after B's think; keeper() runs on it, and its
     # answer (on B's picture) is what C, without a see, goes on with
-    from intertask.envs.keepaway.players import NOT_COMPUTED, fastest_keeper_seen_by_keeper
-    from intertask.envs.keepaway.predict import player_model
+    from intertask.players.interception import NOT_COMPUTED, fastest_teammate
+    from intertask.players.predict import player_model
 
     synch = Keepaway(3, 2, server=19, policy="hand", observation="noisy", seed=4, synch_mode=True)
     S, p, cfg = synch.state, synch.params, synch.config
     S.see_phase[0, :] = 1
     checked = 0
     for _ in range(1500):
-        letter = core.cycle_letter(S, 0)
-        if core.run_cycles(p, cfg, S, 1) or letter != 1:
+        letter = cycle_letter(S, 0)
+        if cycle.run_cycles(p, cfg, S, 1) or letter != 1:
             continue
         for k in range(3):
             if S.fastest_mate[0, k] >= -1:  # computed on the late see (not kicked this cycle)
                 cache = np.full_like(S.cyc_cache, NOT_COMPUTED)
-                assert S.fastest_mate[0, k] == fastest_keeper_seen_by_keeper(player_model(p), core.belief_view(S), k, k, 3, 5, cache)
+                assert S.fastest_mate[0, k] == fastest_teammate(player_model(p), state.belief_view(S), k, k, 3, 5, cache)
                 checked += 1
     assert checked > 100
     # the full-state mode sees every cycle: nothing is kept
     full = Keepaway(3, 2, server=19, policy="hand", observation="full", seed=4)
-    core.run_cycles(full.params, full.config, full.state, 300)
-    assert (full.state.fastest_mate == core.FASTEST_TO_RECOMPUTE).all()
+    cycle.run_cycles(full.params, full.config, full.state, 300)
+    assert (full.state.fastest_mate == state.FASTEST_TO_RECOMPUTE).all()
 
 
 @pytest.mark.parametrize("case", ["heard", "ball_near", "same_velocity", "old_message", "own_message"])
@@ -515,10 +518,10 @@ def test_a_teammate_without_a_see_takes_an_announced_pass(case):
     S.bel_ball_vel[r] = (1.4, 0.3) if case == "same_velocity" else (0.0, 0.0)
     before = (S.bel_ball_pos[r].copy(), S.bel_ball_vel[r].copy())
     S.fastest_mate[0, listener] = 0
-    core._hear_pass(task.config, S, _beliefs(S), 0, listener)
+    beliefs.hear_pass(task.config, S, _beliefs(S), 0, listener)
     if case == "heard":
         assert np.allclose(S.bel_ball_pos[r], (2.0, 1.0)) and np.allclose(S.bel_ball_vel[r], (1.5, 0.3))
-        assert S.fastest_mate[0, listener] == core.FASTEST_TO_RECOMPUTE  # heard information: features stale
+        assert S.fastest_mate[0, listener] == state.FASTEST_TO_RECOMPUTE  # heard information: features stale
     else:
         assert np.array_equal(S.bel_ball_pos[r], before[0]) and np.array_equal(S.bel_ball_vel[r], before[1])
         assert S.fastest_mate[0, listener] == 0
@@ -532,7 +535,7 @@ def test_synchronous_see_phases_follow_keepaway_sh_launch(keepers, takers):
     world has one phase for its keepers and, for its takers, the phase of the think one on in
     the pattern; each world draws the keepers' think from its own seed.  Asynchronous runs keep
     phase 4 for everyone."""
-    from intertask.envs.keepaway.perception import INIT_THINK_PHASE
+    from intertask.players.perception import INIT_THINK_PHASE
 
     task = Keepaway(keepers, takers, server=19, policy="hand", observation="noisy", n_worlds=300, seed=5, synch_mode=True)
     phases = task.state.see_phase
@@ -569,26 +572,26 @@ def test_a_see_after_the_think_brings_a_decision_whose_command_is_not_sent():
             asked.add((ev.keeper, ev.cycle))
             action = int(rng.integers(3))
             if S.pre_see[0]:
-                assert core.cycle_letter(S, 0) == 1  # only in cycle B
+                assert cycle_letter(S, 0) == 1  # only in cycle B
                 assert ev.reward >= 0
                 late.append((ev.keeper, ev.cycle, action))
             ev = task.next_event(action=action)
         else:
             ev = task.next_event()
-    for k, cycle, action in late[:-1]:
+    for k, when, action in late[:-1]:
         if action > 0:
             followed += 1
-            assert (k, cycle + 1) not in asked  # the next cycle follows this pass through
+            assert (k, when + 1) not in asked  # the next cycle follows this pass through
         else:
-            held += (k, cycle + 1) in asked
+            held += (k, when + 1) in asked
     assert followed > 20 and held > 0
 
 
 def _collision_setup(sense_v, prev_v, last_kind=0, ball=(0.6, 0.0), other=(5.0, 5.0)):
     """Keeper 0 of a 3v2 noisy task at the origin, body 0: its last velocity estimate, the
     velocity sense_body will report (the true one), the ball estimate after its roll."""
-    from intertask.envs.keepaway.perception import senses_of
-    from intertask.envs.keepaway.predict import player_model
+    from intertask.players.perception import senses_of
+    from intertask.players.predict import player_model
 
     task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
     S = task.state
@@ -605,7 +608,7 @@ def _collision_setup(sense_v, prev_v, last_kind=0, ball=(0.6, 0.0), other=(5.0, 
 
 
 def _collide(pm, E, Bel, ball, bvel=(0.5, 0.0)):
-    from intertask.envs.keepaway.perception import _agent_and_ball_after_sense, _own_velocity
+    from intertask.players.perception import _agent_and_ball_after_sense, _own_velocity
 
     ovx, ovy = _own_velocity(E, 0, 0, 0.0)
     return _agent_and_ball_after_sense(pm, E, Bel, 0, 0, 0, 5, ball[0], ball[1], bvel[0], bvel[1], ovx, ovy)
@@ -637,7 +640,7 @@ def test_without_a_collision_the_own_position_moves_by_the_sensed_velocity():
 
 
 def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_command_back():
-    from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_NONE
+    from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_NONE
 
     task = Keepaway(3, 2, server=9, observation="noisy", seed=1)
     p, cfg, S = task.params, task.config, task.state
@@ -645,7 +648,7 @@ def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_com
     S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 100.0, 0.0
     ball_before = S.ball_vel[0].copy()
     S.fastest_mate[0, 0] = 1
-    core._finish_cycle(p, cfg, S, 0)
+    cycle._finish_cycle(p, cfg, S, 0)
     assert S.kick_failed[0, 0] == 1 and S.last_kind[0, 0] == CMD_NONE  # not in the client's ball prediction
     assert S.fastest_mate[0, 0] == 1  # sense_body's kick count did not move: UvA's features stay
     assert np.allclose(S.ball_vel[0], ball_before * p.ball_decay)
@@ -653,14 +656,14 @@ def test_a_kick_the_server_did_not_perform_is_left_out_and_can_hold_the_next_com
     S.hold_back[0, 0] = 1
     S.vel[0, 0] = (0.0, 0.0)
     S.cmd_kind[0, 0], S.cmd_v1[0, 0] = CMD_DASH, 100.0
-    core._finish_cycle(p, cfg, S, 0)
+    cycle._finish_cycle(p, cfg, S, 0)
     assert S.last_kind[0, 0] == CMD_NONE and np.allclose(S.vel[0, 0], 0.0) and S.hold_back[0, 0] == 0 and S.kick_failed[0, 0] == 0
     # a kick the server performs makes the keeper's fastest-teammate answer stale
     S.pos[0, 0] = S.ball_pos[0] + (0.5, 0.0)
     S.fastest_mate[0, 0] = 1
     S.cmd_kind[0, 0], S.cmd_v1[0, 0], S.cmd_v2[0, 0] = CMD_KICK, 50.0, 180.0
-    core._finish_cycle(p, cfg, S, 0)
-    assert S.last_kind[0, 0] == CMD_KICK and S.fastest_mate[0, 0] == core.FASTEST_TO_RECOMPUTE
+    cycle._finish_cycle(p, cfg, S, 0)
+    assert S.last_kind[0, 0] == CMD_KICK and S.fastest_mate[0, 0] == state.FASTEST_TO_RECOMPUTE
 
 
 def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
@@ -668,8 +671,8 @@ def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
     for the decays of both parameter sets, and fall back to it for anything else."""
     from numba import njit
 
-    from intertask.envs.keepaway.predict import BALL_DECAY_POW, PLAYER_DECAY_POW, POWER_TABLE_N, ball_pred, decay_power
-    from intertask.sim.params import server_params
+    from intertask.players.predict import BALL_DECAY_POW, PLAYER_DECAY_POW, POWER_TABLE_N, ball_pred, decay_power
+    from intertask.sim.rcss.params import server_params
 
     @njit
     def compiled_power(base, n):

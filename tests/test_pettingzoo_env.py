@@ -11,7 +11,7 @@ from pettingzoo.test import api_test  # noqa: E402
 
 from intertask.envs.keepaway.env import Keepaway  # noqa: E402
 from intertask.envs.keepaway.pettingzoo_env import KeepawayAECEnv, env  # noqa: E402
-from intertask.envs.keepaway.players import hand_coded_action  # noqa: E402
+from intertask.envs.keepaway.policies import hand_coded_action  # noqa: E402
 
 
 @pytest.mark.parametrize("n,m", [(3, 2), (4, 3), (5, 4)])
@@ -101,3 +101,17 @@ def test_bad_actions_and_dead_steps():
         else:
             e.step(0)
     assert e.agents == []
+
+
+def test_reset_options_and_calls_after_close():
+    from gymnasium.error import ClosedEnvironmentError
+
+    e = KeepawayAECEnv(3, 2)
+    with pytest.raises(TypeError, match="options as a dict"):
+        e.reset(seed=0, options=[1])
+    e.reset(seed=0, options={"options": 1})  # taken, as PettingZoo's api_test requires (the Gymnasium faces refuse it)
+    e.close()
+    with pytest.raises(ClosedEnvironmentError, match=r"step\(\) after close"):
+        e.step(0)
+    with pytest.raises(ClosedEnvironmentError, match=r"reset\(\) after close"):
+        e.reset(seed=0)

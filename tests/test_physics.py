@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from intertask.sim import SERVER_9, SERVER_19, make_world, server_params
-from intertask.sim import physics as ph
+from intertask.sim.rcss import physics as ph
 
 QUIET9 = SERVER_9._replace(ball_rand=0.0, player_rand=0.0)
 QUIET19 = SERVER_19._replace(ball_rand=0.0, player_rand=0.0, kick_rand=0.0)

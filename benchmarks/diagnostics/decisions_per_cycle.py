@@ -22,10 +22,11 @@ depends on when the messages reach the client and on thread scheduling:
 The package has one ball decision per cycle in these cases (plus the
 modelled ones: before the see of cycle B in an asynchronous run, after the
 think on a phase-1 player's late see, which only a forced phase gives since
-the launch phases).  This script builds a *scratch copy*
-of the installed ``intertask`` in which the keeper with the ball decides
-twice in the chosen case, and runs ``benchmarks/fidelity.py`` (server 19,
-noisy observation) on it:
+the launch phases).  This script plays the fidelity table's worlds (server
+19, noisy observation) as the model and with the keeper with the ball
+deciding twice in the chosen case
+(``Keepaway.set_diagnostic(extra_ball_decision=...)``,
+``intertask.envs.keepaway.decisions.EXTRA_DECISIONS``):
 
 * ``think-after`` (synchronous): the cycle's decision is sent, then the
   keeper decides again on the same picture, unsent;
@@ -40,10 +41,6 @@ noisy observation) on it:
 
 It plays the built-in keeper policies only: an added unsent decision's
 return value (an external learner's pending decision) is not handled.
-
-The scratch copy has its own numba cache, so each run compiles for a few
-minutes first; the package itself is not touched.  A patch that no longer
-finds the code it expects stops with an error naming it.
 """
 
 from __future__ import annotations
@@ -53,60 +50,29 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from scratch_copy import replace, run_fidelity  # noqa: E402
+from common import compare_rows  # noqa: E402
 
-BALL_DECISION = """    if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        return _keeper_with_ball(p, cfg, S, b, k, True)
-"""
+from intertask.envs.keepaway.decisions import EXTRA_DECISIONS  # noqa: E402
 
-# each variant: (see schedule fidelity.py runs, replacement of BALL_DECISION)
-VARIANTS = {
-    "think-after": ("synch", """    if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        ext = _keeper_with_ball(p, cfg, S, b, k, True)
-        if cfg.noisy and cfg.synch_mode and not ext:
-            _keeper_with_ball(p, cfg, S, b, k, False)  # DIAGNOSTIC: decided again after the think, unsent
-        return ext
-"""),
-    "think-before": ("synch", """    if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        if cfg.noisy and cfg.synch_mode:
-            _keeper_with_ball(p, cfg, S, b, k, False)  # DIAGNOSTIC: decided on the sense_body, unsent
-        return _keeper_with_ball(p, cfg, S, b, k, True)
-"""),
-    "see-race": ("synch", """    if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        if cfg.noisy and cfg.synch_mode:
-            if fresh_see(senses_of(S), b, k):
-                ext = _keeper_with_ball(p, cfg, S, b, k, True)  # DIAGNOSTIC: sent on the see ...
-                if not ext:
-                    _keeper_with_ball(p, cfg, S, b, k, False)  # ... decided again after the think, unsent
-                return ext
-            _keeper_with_ball(p, cfg, S, b, k, False)  # DIAGNOSTIC: no see: decided on the sense_body, unsent
-        return _keeper_with_ball(p, cfg, S, b, k, True)
-"""),
-    "async-a": ("async", """    if hypot(V.pos[vb, k, 0] - V.ball_pos[vb, 0], V.pos[vb, k, 1] - V.ball_pos[vb, 1]) < kick_dist(p):
-        ext = _keeper_with_ball(p, cfg, S, b, k, True)
-        if cfg.noisy and not cfg.synch_mode and cycle_letter(senses_of(S), b) == 0 and not ext:
-            _keeper_with_ball(p, cfg, S, b, k, False)  # DIAGNOSTIC: decided again on cycle A's see, unsent
-        return ext
-"""),
-}
-
-
-def patch(pkg: Path, variant: str) -> None:
-    core = pkg / "envs" / "keepaway" / "core.py"
-    text = replace(core.read_text(), BALL_DECISION, VARIANTS[variant][1], "core.py (_keeper_think)", "decisions_per_cycle")
-    core.write_text(text)
+# the see schedule each variant is played on: synchronous (the model's launch phases) or asynchronous
+SCHEDULES = {"think-after": "model", "think-before": "model", "see-race": "model", "async-a": "async"}
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--variant", required=True, choices=sorted(VARIANTS))
+    ap.add_argument("--variant", required=True, choices=sorted(EXTRA_DECISIONS))
     ap.add_argument("--episodes", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--keep", default=None, help="build the scratch copy in this directory and keep it")
     args = ap.parse_args()
-    schedule = VARIANTS[args.variant][0]
-    return run_fidelity("decisions", lambda pkg: patch(pkg, args.variant), f"the keeper with the ball decides twice a cycle ({args.variant})", episodes=args.episodes, workers=args.workers, seed=args.seed, synch_modes=schedule, keep=args.keep)
+    if args.episodes < 2:
+        ap.error(f"--episodes must be at least 2, got {args.episodes}")
+    if args.workers < 1:
+        ap.error(f"--workers must be at least 1, got {args.workers}")
+    schedule = SCHEDULES[args.variant]
+    timing = "synchronous" if schedule == "model" else "asynchronous"
+    rows = [(f"model ({timing})", schedule, None), (f"decides twice: {args.variant}", schedule, {"extra_ball_decision": args.variant})]
+    return compare_rows("diagnostic_decisions_per_cycle", f"the keeper with the ball decides twice a cycle ({args.variant})", rows, episodes=args.episodes, workers=args.workers, seed=args.seed)
 
 
 if __name__ == "__main__":

@@ -31,9 +31,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from see_phase import POLICIES, episode_jobs, play_jobs, reference_19  # noqa: E402
+from common import POLICIES, episode_jobs, play_jobs, reference_19  # noqa: E402
 
-from intertask.envs.keepaway.perception import INIT_THINK_PHASE, TAKER_LAUNCH_THINKS  # noqa: E402
+from intertask.players.perception import INIT_THINK_PHASE, TAKER_LAUNCH_THINKS  # noqa: E402
 
 THINK_NAMES = "ABC"
 

@@ -31,73 +31,20 @@ model's default.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import POLICIES, episode_jobs, play, play_jobs, reference_19  # noqa: E402, F401 (play: the worlds of one schedule)
 
-from intertask.envs.keepaway.core import ENDED_LIMIT, ENDED_OUT
-from intertask.envs.keepaway.env import Keepaway
-from intertask.envs.keepaway.evaluate import EPISODES_PER_WORLD, _episodes_per_world
-
-POLICIES = ("hold", "random", "hand")
 SCHEDULES = ("model", "1", "2", "3", "4", "async")
-
-
-def reference_19() -> dict:
-    """The real rcssserver 19 figures (mean, out, std, median, ... per policy), as ``benchmarks/fidelity.py`` compares them."""
-    spec = importlib.util.spec_from_file_location("fidelity", Path(__file__).resolve().parents[1] / "fidelity.py")
-    fidelity = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(fidelity)
-    return fidelity.REFERENCE_19
-
-
-def episode_jobs(episodes: int, workers: int) -> list[tuple[int, list[int]]]:
-    """(first world, episodes per world) chunks: the same worlds for every schedule."""
-    counts = _episodes_per_world(episodes, max(1, -(-episodes // EPISODES_PER_WORLD)))
-    chunk = max(1, len(counts) // max(1, 4 * workers))
-    return [(w0, counts[w0 : w0 + chunk]) for w0 in range(0, len(counts), chunk)]
-
-
-def play_jobs(schedule: str, policy: str, server: int, seed: int, jobs, workers: int) -> dict:
-    """:func:`summarise` of one schedule and policy over ``jobs``, on ``workers`` processes."""
-    if workers == 1:
-        parts = [play(schedule, policy, server, seed, w0, c) for w0, c in jobs]
-    else:
-        from joblib import Parallel, delayed
-
-        parts = Parallel(n_jobs=workers)(delayed(play)(schedule, policy, server, seed, w0, c) for w0, c in jobs)
-    return summarise(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
-
-
-def play(schedule: str, policy: str, server: int, seed: int, first_world: int, counts: list[int]):
-    """Episode durations (cycles) and endings of worlds first_world.. under one see schedule."""
-    durations, endings = [], []
-    for i, n in enumerate(counts):
-        if n == 0:
-            continue
-        task = Keepaway(3, 2, 20.0, server, 4, policy, n_worlds=1, seed=seed, first_world=first_world + i, observation="noisy", synch_mode=schedule != "async")
-        if schedule not in ("model", "async"):
-            # drawn once, at the task's reset; kept for the whole run
-            task.state.see_phase[0, :] = [int(c) for c in schedule] if len(schedule) > 1 else int(schedule)
-        d, e = task.run_episodes(n)
-        durations.append(d[0])
-        endings.append(e[0])
-    return np.concatenate(durations), np.concatenate(endings)
 
 
 def _per_player(schedule: str) -> bool:
     """Five digits 1..4: one see phase per player of 3v2, keepers first."""
     return len(schedule) == 5 and all(c in "1234" for c in schedule)
-
-
-def summarise(durations: np.ndarray, endings: np.ndarray) -> dict:
-    finished = endings != ENDED_LIMIT
-    d = durations[finished] / 10.0
-    return {"episodes": int(len(durations)), "finished": int(finished.sum()), "mean_hold_finished_s": float(d.mean()), "sem_s": float(d.std(ddof=1) / np.sqrt(len(d))), "std_s": float(d.std(ddof=1)), "median_s": float(np.median(d)), "ended_out_of_finished": float((endings[finished] == ENDED_OUT).mean())}
 
 
 def main() -> int:

@@ -42,13 +42,13 @@ normal high``):
   (:func:`_agent_and_ball_after_sense`).  A kick the server did not perform
   (the ball was out of reach) is left out of the ball prediction; after an
   inferred collision it also makes the client send nothing that cycle
-  (``isQueuedActionPerformed``; ``core`` keeps ``kick_failed`` and
+  (``isQueuedActionPerformed``; the task's cycle keeps ``kick_failed`` and
   ``hold_back``).
 * **Answers kept between sees** (UvA ``isFeatureRelevant``).  The client
   keeps its answer to "which teammate is fastest to the ball" until a see,
   a heard ball or its own performed kick makes it stale, so in a cycle
   without a see a keeper goes on with last cycle's answer
-  (``core._new_picture``, ``KeepawayState.fastest_mate``).
+  (Keepaway: ``beliefs.new_picture``, ``KeepawayState.fastest_mate``).
 * **Episode reset.**  The referee's message sets every confidence to 0; when
   the new episode's first cycle has no see, every player searches for the ball
   that cycle (``searchBall``).
@@ -62,8 +62,8 @@ normal high``):
   takes the announced ball when
   it has no see yet, its own estimate of the ball's velocity is more than
   0.3 m/cycle off and the ball is more than 3 m away
-  (:func:`takes_heard_ball`; the bookkeeping is ``core._say`` /
-  ``core._hear_pass``).  This is the one message that moves an estimate:
+  (:func:`takes_heard_ball`; Keepaway's bookkeeping is ``beliefs.say`` /
+  ``beliefs.hear_pass``).  This is the one message that moves an estimate:
   with 360-degree vision a heard opponent or ball is never fresher than the
   listener's own picture otherwise (UvA ``WMBallInfo::process`` wants the
   ball's change information two cycles old, which 360-degree vision within
@@ -83,9 +83,9 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, EPSILON, ball_after_kick, hypot, kick_dist, sign, state_after_command, uva_dir
+from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, EPSILON, ball_after_kick, hypot, kick_dist, sign, state_after_command, uva_dir
 from intertask.rng import uniform01
-from intertask.sim.geometry import DEG, RAD, normalize_angle
+from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
 
 class Senses(NamedTuple):
     """What perception reads of the true world (a small view of the Keepaway state)."""
@@ -102,7 +102,7 @@ class Senses(NamedTuple):
     cycle: np.ndarray
     see_offset: np.ndarray
     see_phase: np.ndarray
-    kick_failed: np.ndarray  # the client's bookkeeping of its own commands (written here and in core)
+    kick_failed: np.ndarray  # the client's bookkeeping of its own commands (written here and by the task's cycle)
     hold_back: np.ndarray
 
 

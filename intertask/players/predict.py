@@ -9,7 +9,7 @@ collisions, a simpler model of other players than of themselves) are part of
 the benchmark's behaviour.
 
 A "view" is anything with the fields ``ball_pos, ball_vel, pos, vel, body``
-indexed by a row ``vb`` -- the true :class:`~intertask.sim.world.World` in
+indexed by a row ``vb`` -- the true :class:`~intertask.sim.rcss.world.World` in
 full-state mode, or one player's belief in the noisy mode.  Angles are
 degrees; commands are returned as ``(kind, value)`` with the kinds below.
 
@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.sim.geometry import DEG, RAD, normalize_angle
+from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
 
 class View(NamedTuple):
     """What a player knows of the field: row ``vb`` of each array.

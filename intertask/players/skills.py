@@ -3,7 +3,8 @@
 Each skill looks at a view ``V`` (row ``vb``; see :mod:`.predict`) from the
 point of view of player ``me`` and returns one body command
 ``(kind, value1, value2)``: ``(CMD_TURN, moment, 0)``, ``(CMD_DASH, power,
-0)``, ``(CMD_KICK, power, direction)`` or ``(CMD_NONE, 0, 0)``.
+tag)`` (the skill path, ``DASH_*`` below), ``(CMD_KICK, power, direction)`` or
+``(CMD_NONE, 0, 0)``.
 
 ``side`` is +1 for a keeper (the left team) and -1 for a taker.  UvA players
 of the right team see the field rotated by 180 degrees, so the few *global*
@@ -23,7 +24,7 @@ import math
 from numba import njit
 
 from intertask._jit import kernel
-from intertask.envs.keepaway.predict import (
+from intertask.players.predict import (
     CMD_DASH,
     CMD_KICK,
     CMD_NONE,
@@ -47,9 +48,18 @@ from intertask.envs.keepaway.predict import (
     state_after_turn,
     uva_dir,
 )
-from intertask.sim.geometry import DEG, normalize_angle
+from intertask.sim.rcss.geometry import DEG, normalize_angle
 
 PENALTY_X = 36.0  # 52.5 - 16.5
+
+# The third value of a dash command (unused by the server's dash) names the skill path that
+# made it, so that a diagnostic can tell them apart (KeepawayConfig.back_dash_paths).  A turn
+# keeps 0, a kick its direction; a dash from any other path is 0.
+DASH_INTERCEPT = 1.0  # intercept: the planned approach (predictCommandToInterceptBall -> moveToPos, 2.5 m back-dash distance)
+DASH_INTERCEPT_CLOSE = 2.0  # interceptClose: the one-dash interception and the stop dash
+DASH_MOVE_TO_POS = 3.0  # moveToPos: the dash towards the target and the brake dash (GetOpen, marking)
+DASH_COLLIDE = 4.0  # collideWithBall's dash, as interceptClose returns it
+DASH_PATHS = {"intercept": DASH_INTERCEPT, "close": DASH_INTERCEPT_CLOSE, "getopen": DASH_MOVE_TO_POS, "collide": DASH_COLLIDE}
 
 
 @njit(cache=True, inline="always")
@@ -134,7 +144,8 @@ def move_to_pos(p, V, vb, me, tx, ty, when_turn, dist_back):
     ang_to = normalize_angle(uva_dir(tx - fx, ty - fy) - body)
     ang_back = normalize_angle(ang_to + 180.0)
     if abs(ang_to) < when_turn or (abs(ang_back) < when_turn and hypot(px - tx, py - ty) < dist_back):
-        return dash_to_point(p, V, vb, me, tx, ty, 1)
+        kind, power, _ = dash_to_point(p, V, vb, me, tx, ty, 1)
+        return kind, power, DASH_MOVE_TO_POS
     # directTowards: how many turns until the body points at the target?
     abs_to = uva_dir(tx - fx, ty - fy)
     a = normalize_angle(abs_to - body)
@@ -148,7 +159,8 @@ def move_to_pos(p, V, vb, me, tx, ty, when_turn, dist_back):
         return CMD_NONE, 0.0, 0.0
     if k <= 2:
         return turn_body_to_point(p, V, vb, me, tx, ty, 2)
-    return dash_to_point(p, V, vb, me, px, py, 1)  # too fast to turn: brake first
+    kind, power, _ = dash_to_point(p, V, vb, me, px, py, 1)  # too fast to turn: brake first
+    return kind, power, DASH_MOVE_TO_POS
 
 
 # --------------------------------------------------------------------------- ball handling
@@ -448,7 +460,7 @@ def intercept_close(p, V, vb, me, side, opp_lo, opp_hi):
     g = des_body * DEG
     if not ready:
         if opp_close and dash1:
-            return CMD_DASH, dash1_pw, 0.0
+            return CMD_DASH, dash1_pw, DASH_INTERCEPT_CLOSE
         t_kind, t_val, _ = turn_body_to_point(p, V, vb, me, p1x + math.cos(g), p1y + math.sin(g), 1)
         qx, qy, qvx, qvy, qb = state_after_command(p, t_kind, t_val, px, py, vx, vy, body)
         turn_ok = False
@@ -463,25 +475,25 @@ def intercept_close(p, V, vb, me, side, opp_lo, opp_hi):
             if abs(normalize_angle(des_body - rb)) < 25.0:
                 return t_kind, t_val, 0.0
         if c_kind != CMD_NONE and abs(ang_turn) > 25.0:
-            return c_kind, c_val, 0.0
+            return c_kind, c_val, DASH_COLLIDE if c_kind == CMD_DASH else 0.0
         if abs(ang_turn) > 25.0:
             _, bpw, _ = dash_to_point(p, V, vb, me, px, py, 1)
             qx, qy, _, _, _ = state_after_command(p, CMD_DASH, bpw, px, py, vx, vy, body)
             if hypot(qx - b2x, qy - b2y) < 0.8 * kmax:
-                return CMD_DASH, bpw, 0.0
+                return CMD_DASH, bpw, DASH_INTERCEPT_CLOSE
         if turn_ok:
             return t_kind, t_val, 0.0
         if dash1:
-            return CMD_DASH, dash1_pw, 0.0
+            return CMD_DASH, dash1_pw, DASH_INTERCEPT_CLOSE
         return CMD_NONE, 0.0, 0.0
     if abs(ang_turn) > 25.0 and not opp_close and d1 < 0.7 * kmax:
         return turn_body_to_point(p, V, vb, me, p1x + math.cos(g), p1y + math.sin(g), 1)
     if not opp_close and d2 < 0.7 * kmax:
         return turn_body_to_point(p, V, vb, me, p2x + math.cos(g), p2y + math.sin(g), 2)
     if c_kind != CMD_NONE and abs(ang_turn) > 25.0:
-        return c_kind, c_val, 0.0
+        return c_kind, c_val, DASH_COLLIDE if c_kind == CMD_DASH else 0.0
     if dash1:
-        return CMD_DASH, dash1_pw, 0.0
+        return CMD_DASH, dash1_pw, DASH_INTERCEPT_CLOSE
     return CMD_NONE, 0.0, 0.0
 
 
@@ -612,9 +624,9 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
     qx, qy, _, _ = coast(p, px, py, vx, vy, min(n, 4))
     if n < 3:
         # interceptClose has no side effects, so it is only computed when its answer is used
-        close_kind, close_v1, _ = intercept_close(p, V, vb, me, side, opp_lo, opp_hi)
+        close_kind, close_v1, close_tag = intercept_close(p, V, vb, me, side, opp_lo, opp_hi)
         if close_kind != CMD_NONE:
-            return close_kind, close_v1, 0.0
+            return close_kind, close_v1, close_tag
     if hypot(qx - tbx, qy - tby) < 0.5:
         kind = CMD_NONE
         val = 0.0
@@ -623,7 +635,7 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
     if kind == CMD_NONE:
         g = frame0(side) * DEG
         return turn_body_to_point(p, V, vb, me, px + math.cos(g), py + math.sin(g), 1)
-    return kind, val, 0.0
+    return kind, val, DASH_INTERCEPT if kind == CMD_DASH else 0.0
 
 
 # --------------------------------------------------------------------------- get open and mark

@@ -1,12 +1,12 @@
-"""The 2D soccer world, modelled on the RoboCup Soccer Server (rcssserver).
+"""Simulated worlds, batched and compiled (numba).
 
-* :mod:`~intertask.sim.params` -- :class:`ServerParams` and the named sets
-  :data:`SERVER_9` (the papers' 9.4.5-era server) and :data:`SERVER_19`.
-* :mod:`~intertask.sim.world` -- the batched state (:class:`World`).
-* :mod:`~intertask.sim.physics` -- the compiled per-cycle kernels.
+* :mod:`intertask.sim.rcss` -- the 2D soccer world of the RoboCup Soccer
+  Server (rcssserver): physics, parameter sets, the batched state.
+
+The soccer world's public names are re-exported here, so that
+``from intertask.sim import ServerParams, SERVER_9, make_world`` keeps working.
 """
 
-from intertask.sim.params import PARAMETER_SETS, SERVER_9, SERVER_19, ServerParams, server_params
-from intertask.sim.world import World, copy_world, make_world
+from intertask.sim.rcss import PARAMETER_SETS, SERVER_9, SERVER_19, ServerParams, World, copy_world, make_world, server_params
 
 __all__ = ["ServerParams", "SERVER_9", "SERVER_19", "PARAMETER_SETS", "server_params", "World", "make_world", "copy_world"]

@@ -3,7 +3,7 @@
 Description
     N keepers try to keep the ball inside an L x W region (20 m x 20 m by
     default) away from M takers, on the physics of the RoboCup Soccer Server
-    (:mod:`intertask.sim`).  Players other than the learners play the UT-Austin
+    (:mod:`intertask.sim.rcss`).  Players other than the learners play the UT-Austin
     benchmark behaviour (keepaway 0.6): keepers without the ball intercept it
     (the fastest one) or get open, takers chase (the two closest) or mark.
 
@@ -23,7 +23,7 @@ Observation
       players' UvA world model fed by what rcssserver sends a player with
       360-degree vision -- distances quantized, directions rounded to a
       degree, a see message on two cycles of every three and the client's
-      predictions in between (:mod:`.perception`).  This is what the papers'
+      predictions in between (:mod:`intertask.players.perception`).  This is what the papers'
       players saw: their "360-degree vision" is still the server's quantized
       vision, not the true state.
     * ``observation="full"``: the true state, every cycle.  Beware that the
@@ -59,9 +59,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from intertask.envs.keepaway import core
+from intertask.envs.keepaway import cycle
+from intertask.envs.keepaway.decisions import EXTRA_DECISIONS, EXTRA_NONE
+from intertask.envs.keepaway.policies import POLICY_CODES, POLICY_EXTERNAL
+from intertask.envs.keepaway.state import KeepawayConfig
 from intertask.envs.keepaway.variables import StateVariable, action_names, state_variables
-from intertask.sim.params import ServerParams, server_params
+from intertask.players.skills import DASH_PATHS
+from intertask.sim.rcss.params import ServerParams, server_params
 
 MIN_FIELD_SIDE = 8.0  # the corners' 3 m start areas and the ball's spot 4 m in from a corner must be distinct
 PITCH = (105.0, 68.0)
@@ -74,15 +78,24 @@ def keepaway_server_params(server) -> ServerParams:
     return p._replace(stamina_inc_max=3500.0, visible_angle=360.0)
 
 
+def _metres(v, what: str) -> float:
+    """A side of the field as a float, or a ValueError naming what is wrong with it."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ValueError(f"field {what} must be a number of metres, got {v!r} of type {type(v).__name__}")
+    if not np.isfinite(v):
+        raise ValueError(f"field {what} must be a finite number of metres, got {v!r}")
+    return float(v)
+
+
 def _field(field) -> tuple[float, float]:
     if isinstance(field, (tuple, list)):
         if len(field) != 2:
             raise ValueError(f"field must be one side length or (length, width), got {field!r}")
-        length, width = float(field[0]), float(field[1])
+        length, width = _metres(field[0], "length"), _metres(field[1], "width")
     else:
-        length = width = float(field)
+        length = width = _metres(field, "side")
     for name, v, limit in (("length", length, PITCH[0]), ("width", width, PITCH[1])):
-        if not np.isfinite(v) or v < MIN_FIELD_SIDE:
+        if v < MIN_FIELD_SIDE:
             raise ValueError(
                 f"field {name} {v:g} m is too small for the start positions: keepers start within 3 m of three "
                 f"corners and the ball 4 m in from the first one, so each side must be at least {MIN_FIELD_SIDE:g} m"
@@ -98,20 +111,20 @@ def _policy_codes(policy, keepers: int) -> list[int]:
         raise ValueError(f"policy lists {len(names)} keepers' policies, the task has {keepers} keepers")
     codes = []
     for name in names:
-        if name not in core.POLICY_CODES:
+        if name not in POLICY_CODES:
             raise ValueError(f"unknown keeper policy {name!r}; choose one of: {', '.join(POLICIES)}")
-        codes.append(core.POLICY_CODES[name])
+        codes.append(POLICY_CODES[name])
     return codes
 
 
 OBSERVATIONS = ("full", "noisy")
 
 
-ENDINGS = ("out", "taken", "limit")  # indexed by core.ENDED_OUT, ENDED_TAKEN, ENDED_LIMIT
+ENDINGS = ("out", "taken", "limit")  # indexed by referee.ENDED_OUT, ENDED_TAKEN, ENDED_LIMIT
 MAX_EPISODE_S = 600.0
 
 
-def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False, possession_radius: float | None = None) -> tuple[ServerParams, core.KeepawayConfig]:
+def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", max_episode_s: float | None = MAX_EPISODE_S, synch_mode: bool = False, possession_radius: float | None = None) -> tuple[ServerParams, KeepawayConfig]:
     """Validated (params, config) for N vs M Keepaway.
 
     ``max_episode_s`` is a guard, not a rule of the server: an episode that
@@ -136,9 +149,12 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
     so the papers' 9.4.5 referee differed here by an unknown amount; this
     knob exists to study that (see the README), not as a calibrated setting.
     """
-    if not isinstance(keepers, (int, np.integer)) or keepers < 2:
+    for name, v in (("keepers", keepers), ("takers", takers)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise ValueError(f"{name} must be an integer (a number of players), got {v!r} of type {type(v).__name__}")
+    if keepers < 2:
         raise ValueError(f"Keepaway needs at least 2 keepers (one to hold, one to pass to), got keepers={keepers!r}")
-    if not isinstance(takers, (int, np.integer)) or takers < 1:
+    if takers < 1:
         raise ValueError(f"Keepaway needs at least 1 taker, got takers={takers!r}")
     if keepers + takers > 22:
         raise ValueError(f"the server has 22 player slots; {keepers} keepers + {takers} takers is too many")
@@ -146,14 +162,18 @@ def make_task_config(keepers: int, takers: int, field=20.0, server=9, turnover: 
         raise ValueError(f"turnover must be 4 (rcssserver >= 10.0.4) or 5 (older servers), got {turnover!r}")
     if observation not in OBSERVATIONS:
         raise ValueError(f"unknown observation mode {observation!r}; choose one of: {', '.join(OBSERVATIONS)}")
-    if possession_radius is not None and not (isinstance(possession_radius, (int, float, np.floating)) and np.isfinite(possession_radius) and possession_radius > 0):
+    if not isinstance(synch_mode, (bool, np.bool_)):
+        raise ValueError(f"synch_mode must be True or False, got {synch_mode!r} of type {type(synch_mode).__name__}")
+    if synch_mode and observation != "noisy":
+        raise ValueError(f"synch_mode is the see schedule of the noisy observation; observation={observation!r} has none (use observation='noisy' or synch_mode=False)")
+    if possession_radius is not None and not (isinstance(possession_radius, (int, float, np.floating)) and not isinstance(possession_radius, bool) and np.isfinite(possession_radius) and possession_radius > 0):
         raise ValueError(f"possession_radius must be a positive distance in metres or None (the kickable area), got {possession_radius!r}")
-    if max_episode_s is not None and not (np.isfinite(max_episode_s) and max_episode_s > 0):
+    if max_episode_s is not None and (isinstance(max_episode_s, (bool, np.bool_)) or not isinstance(max_episode_s, (int, float, np.integer, np.floating)) or not (np.isfinite(max_episode_s) and max_episode_s > 0)):
         raise ValueError(f"max_episode_s must be a positive number of seconds or None, got {max_episode_s!r}")
     length, width = _field(field)
     p = keepaway_server_params(server)
     modern = p.version >= 11
-    cfg = core.KeepawayConfig(
+    cfg = KeepawayConfig(
         n_keepers=int(keepers),
         n_takers=int(takers),
         length=length,
@@ -206,7 +226,7 @@ class Keepaway:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         self.policy_codes = _policy_codes(policy, keepers)
         self.seed = int(seed)
-        self.state = core.make_state(self.params, self.config, int(n_worlds), self.seed, self.policy_codes, first_world)
+        self.state = cycle.make_state(self.params, self.config, int(n_worlds), self.seed, self.policy_codes, first_world)
         self.variables: tuple[StateVariable, ...] = state_variables(keepers, takers, self.config.length, self.config.width)
         self.actions: tuple[str, ...] = action_names(keepers)
 
@@ -262,6 +282,30 @@ class Keepaway:
         """Simulated cycles so far in each world."""
         return self.state.cycle.copy()
 
+    # ------------------------------------------------------------------ diagnostics
+    def set_diagnostic(self, back_dash: tuple[str, ...] = (), extra_ball_decision: str | None = None) -> None:
+        """Turn this task into a diagnostic variant -- *not the model* (``benchmarks/diagnostics/``).
+
+        ``back_dash`` names skill paths (of :data:`~intertask.players.skills.DASH_PATHS`:
+        ``intercept``, ``close``, ``getopen``, ``collide``) whose keepers' negative-power
+        dashes push backwards by the v9 rule (twice the stamina) on any server; every other
+        dash is clamped as the server clamps it.  ``extra_ball_decision`` (one of
+        :data:`~intertask.envs.keepaway.decisions.EXTRA_DECISIONS`) has the keeper with the
+        ball decide a second time, unsent, in that case; it plays built-in policies only.
+        Empty arguments give the model back.
+        """
+        back_dash = (back_dash,) if isinstance(back_dash, str) else tuple(back_dash)
+        unknown = [x for x in back_dash if x not in DASH_PATHS]
+        if unknown:
+            raise ValueError(f"unknown back-dash skill path(s) {unknown}; choose from {', '.join(DASH_PATHS)}")
+        if extra_ball_decision is not None and extra_ball_decision not in EXTRA_DECISIONS:
+            raise ValueError(f"unknown extra_ball_decision {extra_ball_decision!r}; choose None or one of: {', '.join(EXTRA_DECISIONS)}")
+        if extra_ball_decision is not None and POLICY_EXTERNAL in self.policy_codes:
+            raise ValueError("extra_ball_decision plays the built-in keeper policies only; this task has an external keeper")
+        mask = sum(1 << int(DASH_PATHS[x]) for x in set(back_dash))
+        extra = EXTRA_NONE if extra_ball_decision is None else EXTRA_DECISIONS[extra_ball_decision]
+        self.config = self.config._replace(back_dash_paths=mask, extra_ball_decision=extra)
+
     # ------------------------------------------------------------------ internal policies
     def run_episodes(self, n: int, max_cycles: int = 10**12):
         """Play ``n`` episodes in every world.
@@ -271,11 +315,11 @@ class Keepaway:
         """
         if not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"the number of episodes must be a positive integer, got {n!r}")
-        if core.POLICY_EXTERNAL in self.policy_codes:
+        if POLICY_EXTERNAL in self.policy_codes:
             raise ValueError("run_episodes plays the built-in policies; a keeper with policy 'external' needs next_event()")
         dur = np.zeros((self.n_worlds, n), dtype=np.int64)
         ended = np.zeros((self.n_worlds, n), dtype=np.int64)
-        core.run_episodes(self.params, self.config, self.state, int(n), dur, ended, int(max_cycles))
+        cycle.run_episodes(self.params, self.config, self.state, int(n), dur, ended, int(max_cycles))
         return dur, ended
 
     # ------------------------------------------------------------------ SMDP interface
@@ -295,9 +339,9 @@ class Keepaway:
                 raise ValueError(f"keeper {pending + 1} is waiting for an action in world {world}; pass action=0..{self.n_actions - 1}")
             if not isinstance(action, (int, np.integer)) or not 0 <= int(action) < self.n_actions:
                 raise ValueError(f"action {action!r} is out of range: {self.keepers}v{self.takers} Keepaway has actions 0..{self.n_actions - 1} ({', '.join(self.actions)})")
-        ev = core.advance(self.params, self.config, S, int(world), -1 if action is None else int(action), int(max_cycles))
-        if ev == core.EV_DECISION:
+        ev = cycle.advance(self.params, self.config, S, int(world), -1 if action is None else int(action), int(max_cycles))
+        if ev == cycle.EV_DECISION:
             return Decision(world, int(S.pending[world]), S.obs[world].copy(), int(S.reward[world]), int(S.cycle[world]))
-        if ev == core.EV_EPISODE_END:
+        if ev == cycle.EV_EPISODE_END:
             return EpisodeEnd(world, int(S.last_duration[world]), ENDINGS[int(S.last_taken[world])], S.end_reward[world].copy(), int(S.cycle[world]))
         return None

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from intertask._pool import cap_workers, imap
-from intertask.envs.keepaway.core import ENDED_LIMIT, ENDED_OUT, ENDED_TAKEN
+from intertask.envs.keepaway.referee import ENDED_LIMIT, ENDED_OUT, ENDED_TAKEN
 from intertask.envs.keepaway.env import Keepaway, make_task_config
 
 EPISODES_PER_WORLD = 100

@@ -138,7 +138,6 @@ duration.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 import gymnasium as gym
 from gymnasium import spaces
@@ -146,142 +145,22 @@ from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from intertask.envs.keepaway import core
-from intertask.envs.keepaway.env import ENDINGS, MAX_EPISODE_S, PITCH, Keepaway
-from intertask.envs.keepaway.variables import KIND_ANGLE
-
-MAX_DISTANCE = float(np.hypot(*PITCH))  # the pitch diagonal: the Box bound of every distance variable
-RUN_LIMIT = 1 << 60  # cycles one call may simulate; episodes end long before (the max_episode_s guard)
-SEED_BOUND = 2**63 - 1  # seeds drawn from np_random lie in [0, SEED_BOUND)
+from intertask.envs.keepaway.batch import RENDER_MODES, SEED_BOUND, ExternalBatch, check_action, check_render_mode, check_reset_options, check_seed, check_world, keepaway_observation_space
+from intertask.envs.keepaway.cycle import EV_DECISION
+from intertask.envs.keepaway.env import ENDINGS, MAX_EPISODE_S, Keepaway
+from intertask.envs.keepaway.referee import ENDED_LIMIT
 
 _NEW, _DECIDING, _ENDED = 0, 1, 2  # where a world stands between calls
-
-
-@njit(cache=True)
-def _first_decision(p, cfg, S, b, lead, skipped):
-    """From an episode boundary, run world b to the first decision of the next episode."""
-    while True:
-        ev = core.advance(p, cfg, S, b, -1, RUN_LIMIT)
-        if ev == core.EV_DECISION:
-            lead[b] = S.cycle[b] - S.episode_start[b]
-            return ev
-        if ev != core.EV_EPISODE_END:
-            return ev
-        skipped[b] += 1  # an episode ended before any keeper could decide
-
-
-@njit(cache=True)
-def advance_worlds(p, cfg, S, actions, same_step, event, finished, cycles, duration, ended, end_rewards, lead, skipped):
-    """One step of every world of the batch.
-
-    ``actions[b] >= 0`` answers world b's pending decision and runs it to its
-    next event; ``actions[b] < 0`` starts the next episode of a world that
-    stands at an episode boundary (runs it to that episode's first
-    decision).  With ``same_step``, a world whose episode ends goes on to the
-    next episode's first decision in the same call.  Writes the last event
-    (core.EV_*), ``finished`` (the answered episode ended), the cycles
-    simulated up to that end or decision, at an end the episode's duration,
-    ending and the keepers' terminal rewards, and for a started episode its
-    lead-in and the episodes on the way that ended before any decision.
-    """
-    for b in range(actions.shape[0]):
-        lead[b] = 0
-        skipped[b] = 0
-        cycles[b] = 0
-        finished[b] = False
-        if actions[b] < 0:
-            event[b] = _first_decision(p, cfg, S, b, lead, skipped)
-            continue
-        c0 = S.cycle[b]
-        ev = core.advance(p, cfg, S, b, actions[b], RUN_LIMIT)
-        cycles[b] = S.cycle[b] - c0
-        if ev == core.EV_EPISODE_END:
-            finished[b] = True
-            duration[b] = S.last_duration[b]
-            ended[b] = S.last_taken[b]
-            for k in range(end_rewards.shape[1]):
-                end_rewards[b, k] = S.end_reward[b, k]
-            if same_step:
-                ev = _first_decision(p, cfg, S, b, lead, skipped)
-        event[b] = ev
-
-
-def keepaway_observation_space(task: Keepaway) -> spaces.Box:
-    """The Box of a task's state variables: [0, pitch diagonal] for distances, [0, 180] for angles."""
-    high = np.array([180.0 if v.kind == KIND_ANGLE else MAX_DISTANCE for v in task.variables])
-    return spaces.Box(low=np.zeros_like(high), high=high, dtype=np.float64)
-
-
-def check_action(action, n_actions: int, what: str) -> int:
-    """``action`` as an int in 0..n_actions-1, or a ValueError/TypeError that says what is allowed."""
-    a = action
-    if isinstance(a, np.ndarray) and a.size == 1 and a.ndim <= 1:
-        a = a.reshape(()).item() if np.issubdtype(a.dtype, np.integer) else a
-    if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
-        raise TypeError(f"{what} takes an integer action in 0..{n_actions - 1} (Discrete({n_actions})), got {action!r} of type {type(action).__name__}")
-    if not 0 <= int(a) < n_actions:
-        raise ValueError(f"action {int(a)} is outside the action space Discrete({n_actions}) of {what}: choose 0 (hold) .. {n_actions - 1}")
-    return int(a)
-
-
-class _Batch:
-    """B Keepaway worlds with external keepers and the scratch arrays of :func:`advance_worlds`."""
-
-    def __init__(self, task_kwargs: dict, n_worlds: int, first_world: int):
-        self.task_kwargs = dict(task_kwargs)
-        self.n_worlds = int(n_worlds)
-        self.first_world = int(first_world)
-        self.task = self.make_task(0)  # validates the arguments; rebuilt by every seeded reset
-        B, N = self.n_worlds, self.task.keepers
-        self.event = np.zeros(B, dtype=np.int64)
-        self.finished = np.zeros(B, dtype=np.bool_)
-        self.cycles = np.zeros(B, dtype=np.int64)
-        self.duration = np.zeros(B, dtype=np.int64)
-        self.ended = np.zeros(B, dtype=np.int64)
-        self.end_rewards = np.zeros((B, N), dtype=np.int64)
-        self.lead = np.zeros(B, dtype=np.int64)
-        self.skipped = np.zeros(B, dtype=np.int64)
-
-    def make_task(self, seed: int) -> Keepaway:
-        return Keepaway(**self.task_kwargs, policy="external", n_worlds=self.n_worlds, seed=int(seed), first_world=self.first_world)
-
-    def rebuild(self, seed: int) -> None:
-        self.task = self.make_task(seed)
-
-    def advance(self, actions: np.ndarray, same_step: bool = False) -> None:
-        t = self.task
-        advance_worlds(t.params, t.config, t.state, actions, bool(same_step), self.event, self.finished, self.cycles, self.duration, self.ended, self.end_rewards, self.lead, self.skipped)
-        bad = self.event[(self.event != core.EV_DECISION) & (self.event != core.EV_EPISODE_END)]
-        if bad.size:  # pragma: no cover - actions are checked before, and episodes end within RUN_LIMIT
-            raise RuntimeError(f"the Keepaway core returned event {int(bad[0])} where a decision or an episode end was expected")
-
-
-def _task_kwargs(keepers, takers, field, server, turnover, observation, synch_mode, max_episode_s) -> dict:
-    return dict(keepers=keepers, takers=takers, field=field, server=server, turnover=turnover, observation=observation, max_episode_s=max_episode_s, synch_mode=synch_mode)
-
-
-def _check_world(world) -> int:
-    if isinstance(world, (bool, np.bool_)) or not isinstance(world, (int, np.integer)) or world < 0:
-        raise ValueError(f"world must be a non-negative integer (which world stream of the seed to play), got {world!r}")
-    return int(world)
-
-
-def _check_seed(seed) -> int:
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
-    return int(seed)
 
 
 class KeepawayEnv(gym.Env):
     """Keepaway N vs M with one shared learner for every keeper (see the module docstring)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
     def __init__(self, keepers: int = 3, takers: int = 2, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", synch_mode: bool = False, max_episode_s: float | None = MAX_EPISODE_S, world: int = 0, render_mode: str | None = None):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; choose None or one of: {', '.join(self.metadata['render_modes'])}")
-        self.render_mode = render_mode
-        self._batch = _Batch(_task_kwargs(keepers, takers, field, server, turnover, observation, synch_mode, max_episode_s), 1, _check_world(world))
+        self.render_mode = check_render_mode(render_mode)
+        self._batch = ExternalBatch("KeepawayEnv", 1, check_world(world), keepers=keepers, takers=takers, field=field, server=server, turnover=turnover, observation=observation, synch_mode=synch_mode, max_episode_s=max_episode_s)
         task = self._batch.task
         self.observation_space = keepaway_observation_space(task)
         self.action_space = spaces.Discrete(task.n_actions)
@@ -292,7 +171,6 @@ class KeepawayEnv(gym.Env):
         self._obs = None  # the pending decision's state (the terminal observation repeats it)
         self._actions = np.zeros(1, dtype=np.int64)
         self._world_seed = None
-        self._painter = None
 
     # ------------------------------------------------------------------ description
     @property
@@ -313,8 +191,10 @@ class KeepawayEnv(gym.Env):
 
     # ------------------------------------------------------------------ API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode; see "Seeding" in the module docstring.  No ``options`` are used."""
-        seed = None if seed is None else _check_seed(seed)
+        """Start an episode; see "Seeding" in the module docstring.  There are no ``options``."""
+        self._batch.check_open("reset")
+        check_reset_options(options, "KeepawayEnv")
+        seed = None if seed is None else check_seed(seed)
         super().reset(seed=seed)
         if seed is not None:
             self._build(seed)
@@ -323,6 +203,7 @@ class KeepawayEnv(gym.Env):
         return self._start()
 
     def step(self, action):
+        self._batch.check_open("step")
         if self._phase == _NEW:
             raise ResetNeeded("Keepaway: call reset() before step()")
         if self._phase == _ENDED:
@@ -336,7 +217,7 @@ class KeepawayEnv(gym.Env):
         cycles = int(b.cycles[0]) + self._carry
         self._carry = 0
         info = {"keeper": -1, "acted": acted, "cycles": cycles, "elapsed_s": cycles / 10.0, "cycle": int(S.cycle[0])}
-        if b.event[0] == core.EV_DECISION:
+        if b.event[0] == EV_DECISION:
             self._obs = S.obs[0].copy()
             info["keeper"] = int(S.pending[0])
             info["episode_cycles"] = int(S.cycle[0] - S.episode_start[0])
@@ -353,18 +234,13 @@ class KeepawayEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() was called without a render_mode; make the env with render_mode='rgb_array'")
             return None
+        self._batch.check_open("render")
         if self._phase == _NEW:
             raise ResetNeeded("Keepaway: call reset() before render()")
-        from intertask.viz.draw import FieldPainter, state_frame
-
-        if self._painter is None:
-            self._painter = FieldPainter(self.keepers, self.takers, self.task.config.length, self.task.config.width)
-        return self._painter.rgb(state_frame(self.task, 0))
+        return self._batch.frame(0)
 
     def close(self):
-        if self._painter is not None:
-            self._painter.close()
-            self._painter = None
+        self._batch.close()
 
     # ------------------------------------------------------------------ internals
     def _build(self, seed: int) -> None:
@@ -388,7 +264,7 @@ class KeepawayEnv(gym.Env):
 class KeepawayVectorEnv(VectorEnv):
     """``num_envs`` Keepaway worlds stepped by one compiled call (see "Vectorized environment" above)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10, "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, keepers: int = 3, takers: int = 2, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", synch_mode: bool = False, max_episode_s: float | None = MAX_EPISODE_S, autoreset_mode=AutoresetMode.NEXT_STEP, render_mode: str | None = None, max_episode_steps: int | None = None):
         if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -401,13 +277,11 @@ class KeepawayVectorEnv(VectorEnv):
             raise ValueError(f"unknown autoreset_mode {autoreset_mode!r}; choose AutoresetMode.NEXT_STEP or AutoresetMode.SAME_STEP") from None
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode {mode.value!r} is not supported: Keepaway worlds go on to their next episode by themselves; choose NEXT_STEP or SAME_STEP")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; choose None or one of: {', '.join(self.metadata['render_modes'])}")
         self.metadata = dict(type(self).metadata, autoreset_mode=mode)
         self.autoreset_mode = mode
-        self.render_mode = render_mode
+        self.render_mode = check_render_mode(render_mode)
         self.num_envs = int(num_envs)
-        self._batch = _Batch(_task_kwargs(keepers, takers, field, server, turnover, observation, synch_mode, max_episode_s), self.num_envs, 0)
+        self._batch = ExternalBatch("KeepawayVectorEnv", self.num_envs, 0, keepers=keepers, takers=takers, field=field, server=server, turnover=turnover, observation=observation, synch_mode=synch_mode, max_episode_s=max_episode_s)
         task = self._batch.task
         self.single_observation_space = keepaway_observation_space(task)
         self.single_action_space = spaces.Discrete(task.n_actions)
@@ -422,7 +296,6 @@ class KeepawayVectorEnv(VectorEnv):
         self._obs = np.zeros((B, task.state.obs.shape[1]))
         self._actions = np.zeros(B, dtype=np.int64)
         self._world_seed = None
-        self._painters = None
 
     @property
     def task(self) -> Keepaway:
@@ -432,12 +305,14 @@ class KeepawayVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Rebuild every world: world i of ``seed`` is ``Keepaway(..., seed=seed, n_worlds=num_envs)``'s world i.
 
-        ``seed`` is one integer (or None: drawn from ``np_random``); no
-        ``options`` are used.
+        ``seed`` is one integer (or None: drawn from ``np_random``); there
+        are no ``options``.
         """
+        self._batch.check_open("reset")
+        check_reset_options(options, "KeepawayVectorEnv")
         if isinstance(seed, (list, tuple, np.ndarray)):
             raise ValueError("KeepawayVectorEnv.reset takes one integer seed: world i of the batch plays the stream (seed, i), as Keepaway(seed=seed, n_worlds=num_envs) does")
-        seed = None if seed is None else _check_seed(seed)
+        seed = None if seed is None else check_seed(seed)
         super().reset(seed=seed)
         s = seed if seed is not None else int(self.np_random.integers(SEED_BOUND))
         b = self._batch
@@ -455,6 +330,7 @@ class KeepawayVectorEnv(VectorEnv):
         return self._obs.copy(), info
 
     def step(self, actions):
+        self._batch.check_open("step")
         if not self._started:
             raise ResetNeeded("KeepawayVectorEnv: call reset() before step()")
         B = self.num_envs
@@ -475,7 +351,7 @@ class KeepawayVectorEnv(VectorEnv):
         b.advance(self._actions, same_step=same)
         ended_now = live & b.finished
         rewards = np.where(live, b.cycles + self._carry, 0).astype(np.float64)
-        truncated = ended_now & (b.ended == core.ENDED_LIMIT)
+        truncated = ended_now & (b.ended == ENDED_LIMIT)
         terminated = ended_now & ~truncated
         # the reward of a world's next step also counts the lead-in of an episode started in this one
         self._carry = np.where(~live | (same & ended_now), b.lead, 0)
@@ -531,16 +407,10 @@ class KeepawayVectorEnv(VectorEnv):
         if self.render_mode is None:
             gym.logger.warn("render() was called without a render_mode; make the env with render_mode='rgb_array'")
             return None
+        self._batch.check_open("render")
         if not self._started:
             raise ResetNeeded("KeepawayVectorEnv: call reset() before render()")
-        from intertask.viz.draw import FieldPainter, state_frame
-
-        c = self.task.config
-        if self._painters is None:
-            self._painters = FieldPainter(c.n_keepers, c.n_takers, c.length, c.width)
-        return tuple(self._painters.rgb(state_frame(self.task, i)) for i in range(self.num_envs))
+        return tuple(self._batch.frame(i) for i in range(self.num_envs))
 
     def close_extras(self, **kwargs):
-        if self._painters is not None:
-            self._painters.close()
-            self._painters = None
+        self._batch.close()

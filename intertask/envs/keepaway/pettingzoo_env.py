@@ -87,22 +87,20 @@ from gymnasium.utils import seeding
 from pettingzoo import AECEnv
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-from intertask.envs.keepaway import core
+from intertask.envs.keepaway.batch import RENDER_MODES, SEED_BOUND, ExternalBatch, check_action, check_render_mode, check_reset_options, check_seed, check_world, keepaway_observation_space
+from intertask.envs.keepaway.cycle import EV_DECISION
 from intertask.envs.keepaway.env import ENDINGS, MAX_EPISODE_S
-from intertask.envs.keepaway.gym_env import SEED_BOUND, _Batch, _check_seed, _check_world, _task_kwargs, check_action, keepaway_observation_space
 
 
 class KeepawayAECEnv(AECEnv):
     """Keepaway N vs M, one agent per keeper, turn-based (see the module docstring)."""
 
-    metadata = {"name": "keepaway_v0", "render_modes": ["rgb_array"], "render_fps": 10, "is_parallelizable": False}
+    metadata = {"name": "keepaway_v0", "render_modes": list(RENDER_MODES), "render_fps": 10, "is_parallelizable": False}
 
     def __init__(self, keepers: int = 3, takers: int = 2, field=20.0, server=9, turnover: int = 4, observation: str = "noisy", synch_mode: bool = False, max_episode_s: float | None = MAX_EPISODE_S, world: int = 0, render_mode: str | None = None):
         super().__init__()
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; choose None or one of: {', '.join(self.metadata['render_modes'])}")
-        self.render_mode = render_mode
-        self._batch = _Batch(_task_kwargs(keepers, takers, field, server, turnover, observation, synch_mode, max_episode_s), 1, _check_world(world))
+        self.render_mode = check_render_mode(render_mode)
+        self._batch = ExternalBatch("KeepawayAECEnv", 1, check_world(world), keepers=keepers, takers=takers, field=field, server=server, turnover=turnover, observation=observation, synch_mode=synch_mode, max_episode_s=max_episode_s)
         task = self._batch.task
         N = task.keepers
         self.possible_agents = [f"keeper_{k}" for k in range(N)]
@@ -122,7 +120,6 @@ class KeepawayAECEnv(AECEnv):
         self._carry = 0
         self._obs = {}
         self._actions = np.zeros(1, dtype=np.int64)
-        self._painter = None
 
     @property
     def task(self):
@@ -140,9 +137,16 @@ class KeepawayAECEnv(AECEnv):
         return self._obs[agent].copy()
 
     def reset(self, seed: int | None = None, options: dict | None = None):
-        """Start an episode (see "Seeding"); no ``options`` are used."""
+        """Start an episode (see "Seeding").
+
+        There are no ``options``, but unlike the Gymnasium faces this one does
+        not refuse unknown ones: PettingZoo's own ``api_test`` resets with an
+        arbitrary option (``{"options": 1}``) and expects it to be taken.
+        """
+        self._batch.check_open("reset")
+        check_reset_options(options, "KeepawayAECEnv", refuse_unknown=False)
         if seed is not None:
-            self.np_random, _ = seeding.np_random(_check_seed(seed))
+            self.np_random, _ = seeding.np_random(check_seed(seed))
             self._build(int(seed))
         elif not self._after_end or not self._seeded:  # the first reset, or an episode abandoned half-way
             self._build(int(self.np_random.integers(SEED_BOUND)))
@@ -166,6 +170,7 @@ class KeepawayAECEnv(AECEnv):
         self._in_episode, self._after_end = True, False
 
     def step(self, action):
+        self._batch.check_open("step")
         if self.agent_selection is None or not self.agents:
             raise RuntimeError("Keepaway: call reset() before step(); after an episode's end, step each agent with None and then reset()")
         agent = self.agent_selection
@@ -187,7 +192,7 @@ class KeepawayAECEnv(AECEnv):
         for x in self.agents:
             self.rewards[x] = cycles
             self.infos[x] = {}
-        if b.event[0] == core.EV_DECISION:
+        if b.event[0] == EV_DECISION:
             k = int(S.pending[0])
             nxt = self.possible_agents[k]
             self._obs[nxt] = S.obs[0].copy()
@@ -208,19 +213,13 @@ class KeepawayAECEnv(AECEnv):
     def render(self):
         if self.render_mode is None:
             return None
+        self._batch.check_open("render")
         if not self.agents and not self._after_end:
             raise RuntimeError("Keepaway: call reset() before render()")
-        from intertask.viz.draw import FieldPainter, state_frame
-
-        c = self.task.config
-        if self._painter is None:
-            self._painter = FieldPainter(c.n_keepers, c.n_takers, c.length, c.width)
-        return self._painter.rgb(state_frame(self.task, 0))
+        return self._batch.frame(0)
 
     def close(self):
-        if self._painter is not None:
-            self._painter.close()
-            self._painter = None
+        self._batch.close()
 
     def _build(self, seed: int) -> None:
         self._batch.rebuild(seed)

@@ -32,6 +32,9 @@ so for 3v2 the first taker distance gets width 2.0 (``-1/1 == -1``) and the
 second 3.0, and for 4v3 the keeper distances get 2, 2, 3.  ``published=True``
 gives the round widths of the papers' text instead (3 m for every distance,
 10 degrees for every angle).
+
+:func:`keeper_state_vars` computes the variables (compiled) from a player's
+view of the field; the rest of the module describes them.
 """
 
 from __future__ import annotations
@@ -39,6 +42,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from intertask._jit import kernel
+from intertask.players.predict import hypot
+from intertask.players.skills import closest_in_range, sort_closest_to
+from intertask.sim.rcss.geometry import angle_between
 
 # variable kinds
 KIND_DIST = 0
@@ -112,3 +120,62 @@ def state_variables(keepers: int, takers: int, field_length: float = 20.0, field
 def action_names(keepers: int) -> tuple[str, ...]:
     """``hold`` then ``pass(K2)`` .. ``pass(KN)`` (teammates by distance)."""
     return ("hold",) + tuple(f"pass(K{i})" for i in range(2, keepers + 1))
+
+
+@kernel
+def keeper_state_vars(V, vb, n_keepers, n_takers, out, kidx, tidx, dk, dt):
+    """WorldModel::keeperStateVars: the 4N + 2M - 3 variables seen by the keeper with the ball.
+
+    Returns the index of K1, the keeper closest to the ball.  ``kidx``,
+    ``tidx``, ``dk``, ``dt`` are scratch arrays of length N and M; on return
+    ``kidx`` holds K1..KN and ``tidx`` T1..TM.
+    """
+    n = n_keepers
+    m = n_takers
+    bx = V.ball_pos[vb, 0]
+    by = V.ball_pos[vb, 1]
+    pb, _ = closest_in_range(V, vb, 0, n, bx, by, -1)
+    px = V.pos[vb, pb, 0]
+    py = V.pos[vb, pb, 1]
+    for i in range(n):
+        kidx[i] = i
+    for j in range(m):
+        tidx[j] = n + j
+    sort_closest_to(V, vb, kidx, n, px, py, dk)
+    sort_closest_to(V, vb, tidx, m, px, py, dt)
+    c = 0
+    out[c] = hypot(px, py)
+    c += 1
+    for i in range(1, n):
+        out[c] = dk[i]
+        c += 1
+    for j in range(m):
+        out[c] = dt[j]
+        c += 1
+    for i in range(1, n):
+        out[c] = hypot(V.pos[vb, kidx[i], 0], V.pos[vb, kidx[i], 1])
+        c += 1
+    for j in range(m):
+        out[c] = hypot(V.pos[vb, tidx[j], 0], V.pos[vb, tidx[j], 1])
+        c += 1
+    for i in range(1, n):
+        kx = V.pos[vb, kidx[i], 0]
+        ky = V.pos[vb, kidx[i], 1]
+        best = hypot(V.pos[vb, tidx[0], 0] - kx, V.pos[vb, tidx[0], 1] - ky)
+        for j in range(1, m):
+            d = hypot(V.pos[vb, tidx[j], 0] - kx, V.pos[vb, tidx[j], 1] - ky)
+            if d < best:
+                best = d
+        out[c] = best
+        c += 1
+    for i in range(1, n):
+        kx = V.pos[vb, kidx[i], 0] - px
+        ky = V.pos[vb, kidx[i], 1] - py
+        best = angle_between(kx, ky, V.pos[vb, tidx[0], 0] - px, V.pos[vb, tidx[0], 1] - py)
+        for j in range(1, m):
+            a = angle_between(kx, ky, V.pos[vb, tidx[j], 0] - px, V.pos[vb, tidx[j], 1] - py)
+            if a < best:
+                best = a
+        out[c] = best
+        c += 1
+    return pb

@@ -13,7 +13,7 @@ The object is a frozen ``NamedTuple`` so that the same value is both the
 user-facing record and the argument the compiled kernels read (numba passes a
 namedtuple of scalars by value).  Derive variants with ``_replace``::
 
-    from intertask.sim import SERVER_9
+    from intertask.sim.rcss import SERVER_9
     windless = SERVER_9._replace(player_rand=0.0)
 
 Facts and sources are in ``shared/research/keepaway.md`` section 3.

@@ -15,8 +15,8 @@ rcssserver):
 4. the referee looks at the result (task code);
 5. stamina is updated (:func:`update_stamina`).
 
-Every function takes the :class:`~intertask.sim.params.ServerParams` ``p``,
-the batched :class:`~intertask.sim.world.World` ``w`` and the world index
+Every function takes the :class:`~intertask.sim.rcss.params.ServerParams` ``p``,
+the batched :class:`~intertask.sim.rcss.world.World` ``w`` and the world index
 ``b``; random numbers come from world ``b``'s own generator.  The formulas
 and constants are the server's, with the parameter names of ``serverparam``.
 """
@@ -30,8 +30,8 @@ from numba import njit
 
 from intertask._jit import kernel
 from intertask.rng import uniform, uniform01
-from intertask.sim.geometry import DEG, RAD, normalize_angle
-from intertask.sim.params import NOISE_POLAR
+from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
+from intertask.sim.rcss.params import NOISE_POLAR
 
 
 @njit(cache=True, inline="always")
@@ -84,7 +84,7 @@ def kick(p, w, b, i, power, direction):
 
 
 @kernel
-def dash(p, w, b, i, power, direction):
+def dash(p, w, b, i, power, direction, v9_rule=False):
     """Player ``i`` dashes with ``power`` (and, on v14+ servers, ``direction`` degrees off its body).
 
     v9: power in [minpower, maxpower]; a negative power pushes backwards and
@@ -92,9 +92,12 @@ def dash(p, w, b, i, power, direction):
     [min_dash_power, max_dash_power] (0..100 since 17.0, so a negative power
     becomes 0), the direction is rounded to ``dash_angle_step`` and the power
     scaled by ``side_dash_rate`` / ``back_dash_rate`` off the body axis.
+
+    ``v9_rule`` applies the v9 rule on any server: not a server's behaviour,
+    a diagnostic's (``KeepawayConfig.back_dash_paths``).
     """
     stamina = w.stamina[b, i]
-    if p.omni_dash:
+    if p.omni_dash and not v9_rule:
         power = _clip(power, p.min_dash_power, p.max_dash_power)
         direction = _clip(direction, p.min_dash_angle, p.max_dash_angle)
         if p.dash_angle_step > 0.0:

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from intertask.rng import world_seeds
-from intertask.sim.params import ServerParams
+from intertask.sim.rcss.params import ServerParams
 
 
 class World(NamedTuple):
