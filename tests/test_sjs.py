@@ -72,7 +72,9 @@ def test_queue_dynamics_on_a_tiny_case_by_hand():
         if not batch.served[0, j]:
             assert counts[0, types[j] * 100 + 1] >= 1
     # play to the end with FIFO and compare every step with the plain-Python reference
-    fifo = lambda k, c, o: min((b for b in range(c.size) if c[b]), key=lambda b: o[b])
+    def fifo(k, c, o):
+        return min((b for b in range(c.size) if c[b]), key=lambda b: o[b])
+
     ref = _reference_episode(types, 3, 2, 2, 100, task.utility_table, fifo)
     batch.reset()
     for counts_ref, b_ref, reward_ref in ref:
@@ -86,7 +88,10 @@ def test_a_full_episode_matches_the_plain_python_reference_under_random_bins():
     task = ServerJobScheduling(4)
     batch = task.batch(1, seed=11)
     rng = np.random.default_rng(0)
-    ref_pick = lambda k, c, o: int(rng.choice(np.flatnonzero(c)))
+
+    def ref_pick(k, c, o):
+        return int(rng.choice(np.flatnonzero(c)))
+
     ref = _reference_episode(batch.job_type[0], 100, 100, 50, 4, task.utility_table, ref_pick)
     total = 0.0
     for counts_ref, b_ref, reward_ref in ref:
