@@ -13,7 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import tempfile
+import threading
+from pathlib import Path
 
 from intertask._argtypes import int_at_least
 from intertask._argtypes import positive_float as _positive_float
@@ -21,6 +25,37 @@ from intertask._argtypes import positive_float as _positive_float
 
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the same clean-up runs (pools stopped, the store closed)."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+# what train keepaway writes into --out (training.write_training_outputs)
+TRAINING_OUTPUTS = ("episodes.csv", "learner.npz", "learning_curve.png", "summary.json")
+
+
+def _output_dir(text: str, flag: str, files=()) -> Path:
+    """``flag``'s directory, created and probed for writing -- before any work, so that no result is lost."""
+    if not text.strip():
+        raise CliError(f"{flag} must name a directory, got {text!r}")
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise CliError(f"{flag} {out} is a file, not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise CliError(f"cannot write into {flag} {out}: {exc.strerror or exc}") from None
+    for name in files:
+        if (out / name).is_dir():
+            raise CliError(f"cannot write {out / name}: it is a directory")
+    return out
 
 
 def _positive_int(name):
@@ -62,13 +97,17 @@ def _cmd_train_keepaway(args):
     from intertask.envs.keepaway.task import task_kwargs
     from intertask.envs.keepaway.training import train_keepaway, write_training_outputs
 
+    kwargs = task_kwargs(args)
+    _output_dir(args.out, "--out", TRAINING_OUTPUTS)  # checked before training: a trained learner is never lost
     res = train_keepaway(
-        **task_kwargs(args),
+        **kwargs,
         fa=args.fa,
         hours=args.hours,
         seed=args.seed,
         progress=not args.json and sys.stderr.isatty() or args.progress,
     )
+    if len(res.log) == 0:
+        raise CliError(f"--hours {args.hours:g} is too short: no episode finished (an episode lasts a few simulated seconds)")
     summary = write_training_outputs(res, args.out)
     if args.json:
         print(json.dumps(summary))
@@ -85,13 +124,13 @@ def _cmd_train_keepaway(args):
 
 
 def _cmd_run(args):
-    from pathlib import Path
-
     from intertask.experiments.report import make_report, table_rows
     from intertask.experiments.runner import run_experiment
     from intertask.experiments.spec import load_spec
 
     spec = load_spec(args.spec, quick=args.quick)  # validated before any work
+    if args.out is not None and not args.out.strip():
+        raise CliError("--out must name a directory, got ''")
     out = Path(args.out) if args.out else Path("runs") / spec.name
     if args.quick:
         print(f"[QUICK run: {spec.trials} trials per row, not the paper's protocol] -> {out}", file=sys.stderr)
@@ -171,14 +210,22 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
     try:
         return args.func(args)
     except (CliError, ValueError, FileNotFoundError) as exc:
         print(f"intertask: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("intertask: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("intertask: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
 
 
 if __name__ == "__main__":

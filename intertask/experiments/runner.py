@@ -1,7 +1,9 @@
 """Run the missing trials of an experiment, locally or on a Ray cluster.
 
-Locally (``backend="local"``) trials run on a joblib process pool of
-``workers`` processes (default all cores); with ``backend="ray"`` the same
+Locally (``backend="local"``) trials run on a process pool of
+``workers`` processes (default all cores, capped to the trials;
+:mod:`intertask._pool`, which stops its workers on Ctrl-C and when the parent
+dies); with ``backend="ray"`` the same
 trial function runs as Ray tasks on the cluster at ``address`` (or on a local
 Ray instance), at most ``workers`` at a time when it is given.  Either way
 results come back as trials finish, and the main
@@ -10,10 +12,11 @@ process commits each to the results store at once.
 
 from __future__ import annotations
 
-import os
 import sys
 import time
+from contextlib import closing
 
+from intertask._pool import cap_workers, imap
 from intertask.experiments.spec import ExperimentSpec
 from intertask.experiments.store import ResultsStore
 from intertask.experiments.trial import run_trial
@@ -86,6 +89,13 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
     """Run every (condition, trial) not yet in ``out_dir``'s store; returns counts and wall time."""
     if backend not in ("local", "ray"):
         raise ValueError(f"unknown backend {backend!r}; choose local or ray")
+    if address is not None and backend != "ray":
+        raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
+    if backend == "ray":  # before the store is bound to the spec: a refused run leaves nothing behind
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise ValueError("--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'") from None
     store = ResultsStore(out_dir)
     try:
         store.bind(spec.hash(), spec.to_json())
@@ -99,11 +109,10 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
                 store.add(row)
                 bar.step()
         elif jobs:
-            from joblib import Parallel, delayed, parallel_config
-
-            n = workers or os.cpu_count() or 1
-            with parallel_config(backend="loky" if n > 1 else "sequential", n_jobs=n):
-                results = Parallel(return_as="generator_unordered")(delayed(_trial_job)(spec.raw, spec.quick, c, t) for c, t in jobs)
+            # Workers capped to the trials and the cores; on Ctrl-C or an error they are terminated, not
+            # abandoned (joblib's loky pool kept them computing), and every trial that finished is committed.
+            args = [(spec.raw, spec.quick, c, t) for c, t in jobs]
+            with closing(imap(_trial_job, args, cap_workers(workers, len(jobs)), ordered=False)) as results:
                 for row in results:
                     store.add(row)
                     bar.step()

@@ -330,8 +330,9 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
         raise SpecError("an experiment spec must be a TOML table")
     _check_keys(raw, _TOP, "", required=("name", "source", "target", "learner", "protocol"))
     _check_type(raw["name"], str, "name")
-    if not raw["name"] or any(c in raw["name"] for c in "/\\"):
-        _err("name", f"must be a non-empty name without slashes, got {raw['name']!r}")
+    # the name is the default experiment directory (runs/NAME): '..' or '.' would be runs/ itself or above it
+    if not raw["name"].strip() or raw["name"].strip(".") == "" or any(c in raw["name"] for c in "/\\\0"):
+        _err("name", f"must be a non-empty name without slashes, other than '.' or '..', got {raw['name']!r}")
     # the task
     for path in ("source", "target"):
         if not isinstance(raw[path], dict):
@@ -432,8 +433,16 @@ def load_spec(path, quick: bool = False) -> ExperimentSpec:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"experiment spec {path} does not exist")
+    if not path.is_file():
+        raise SpecError(f"experiment spec {path} is a {'directory' if path.is_dir() else 'special file'}, not a TOML file")
     try:
-        raw = tomllib.loads(path.read_text())
+        text = path.read_bytes().decode("utf-8")  # TOML is UTF-8; a binary or UTF-16 file is named here
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"{path} is not a UTF-8 text file, so not a TOML spec (byte {exc.start}: {exc.reason})") from None
+    except OSError as exc:
+        raise SpecError(f"cannot read experiment spec {path}: {exc.strerror or exc}") from None
+    try:
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{path} is not valid TOML: {exc}") from None
     return validate(raw, quick)
