@@ -697,6 +697,7 @@ def test_decay_power_tables_hold_the_compiled_power_bit_for_bit():
     assert decay_power(BALL_DECAY_POW[:8], 0.94, 20) == compiled_power(0.94, 20)  # past a short table's end
 
 
+@pytest.mark.slow  # 2,000 episodes of each policy: .ci/run's second step runs it
 @pytest.mark.parametrize("synch_mode", [True, False], ids=["synchronous", "asynchronous"])
 def test_server_19_stays_where_the_fidelity_table_puts_it(synch_mode):
     """A regression guard on ``benchmarks/fidelity.py`` (server 19, noisy, 2,000 episodes, seed 0):
