@@ -46,6 +46,12 @@ spec (seed 000)::
     [quick]                       # what --quick changes (fewer trials; say so everywhere)
     trials = 3
 
+    [[variant]]                   # extra transfer rows with their own mapping / transfer options (seed 002's rho_I, half-links)
+    name = "rho_I"                # the row's label (unique)
+    mapping = "incomplete"        # default: [transfer].mapping
+    links = "half"                # any of the learner's transfer options; the rest come from [transfer]
+    source_episodes = [5]         # default: every non-zero protocol.source_episodes
+
     [[control]]                   # extra rows without transfer (seed 000's controls)
     name = "weights 1.0"
     init = "constant"             # the learner's controls (Sarsa: constant | random)
@@ -82,7 +88,7 @@ class SpecError(ValueError):
     """An invalid experiment spec (the message names the field)."""
 
 
-_TOP = {"name", "paper", "description", "source", "target", "learner", "transfer", "protocol", "quick", "control"}
+_TOP = {"name", "paper", "description", "source", "target", "learner", "transfer", "protocol", "quick", "control", "variant"}
 DEFAULT_TASK = "keepaway"  # specs written before the task registry name no task
 _PROTOCOL = {
     "source_episodes": Field(list, required=True),
@@ -105,6 +111,7 @@ class Condition:
     source_episodes: int
     init: str  # "scratch", "transfer", or a control of the learner family ("constant", "random")
     values: tuple = ()  # the control's values, as (name, value) pairs
+    transfer: tuple = ()  # a [[variant]] row's mapping and transfer options, as (name, value) pairs (override [transfer])
 
     def seed(self, base_seed: int, trial: int) -> int:
         """The trial's seed: a hash of (base seed, condition, trial index)."""
@@ -118,6 +125,10 @@ class Condition:
 
 def control_key(name: str) -> str:
     return "control-" + name.lower().replace(" ", "-")
+
+
+def variant_key(name: str) -> str:
+    return name.lower().replace(" ", "-")
 
 
 @dataclass(frozen=True)
@@ -241,6 +252,11 @@ class ExperimentSpec:
             ctl = family.controls[c["init"]]
             values = tuple((k, float(c.get(k, f.default))) for k, f in ctl.values.items())
             rows.append(Condition(control_key(c["name"]), c["name"], 0, c["init"], values))
+        for v in self.raw.get("variant", []):
+            amounts = v.get("source_episodes", [e for e in self.protocol["source_episodes"] if int(e) > 0])
+            overrides = tuple(sorted((k, val) for k, val in v.items() if k not in ("name", "source_episodes")))
+            for e in amounts:
+                rows.append(Condition(f"transfer-{int(e)}-{variant_key(v['name'])}", f"{int(e)} {v['name']}", int(e), "transfer", transfer=overrides))
         return rows
 
     def hash(self) -> str:
@@ -418,6 +434,34 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
         if k in keys:
             _err(f"{path}.name", f"repeats the control name {keys[k]!r} (names are compared ignoring case and spaces)")
         keys[k] = c["name"]
+    # the transfer variants: extra rows with their own mapping and transfer options
+    variants = raw.get("variant", [])
+    if not isinstance(variants, list):
+        _err("variant", "must be an array of tables ([[variant]])")
+    vkeys = {}
+    for i, v in enumerate(variants):
+        path = f"variant[{i}]"
+        if not isinstance(v, dict):
+            _err(path, "must be a table")
+        _check_keys(v, {"name", "source_episodes", "mapping", *learner.transfer_options}, path, required=("name",))
+        _check_type(v["name"], str, f"{path}.name")
+        if not v["name"].strip():
+            _err(f"{path}.name", "must be a non-empty name")
+        if "mapping" in v and (not isinstance(v["mapping"], str) or v["mapping"] not in family.mappings):
+            _err(f"{path}.mapping", f"unknown mapping {v['mapping']!r}; allowed values: {', '.join(family.mappings)}")
+        for k, f in learner.transfer_options.items():
+            if k in v:
+                why = f.check(v[k], f"{path}.{k}")
+                if why:
+                    _err(f"{path}.{k}", why)
+        if "source_episodes" in v:
+            se = v["source_episodes"]
+            if not isinstance(se, list) or not se or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 1 for e in se) or len(set(se)) != len(se):
+                _err(f"{path}.source_episodes", f"must be a non-empty list of distinct whole numbers >= 1, got {se!r}")
+        k = variant_key(v["name"])
+        if k in vkeys:
+            _err(f"{path}.name", f"repeats the variant name {vkeys[k]!r} (names are compared ignoring case and spaces)")
+        vkeys[k] = v["name"]
     # the learner's own options are checked by building one
     opts = {k: v for k, v in lr.items() if k not in ("fa", "family")}
     try:

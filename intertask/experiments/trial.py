@@ -59,8 +59,9 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         st.run(episodes=condition.source_episodes)
         source_episodes = st.n_episodes
         source_time = st.time
-        mapping = task_family.build_mapping(source_task, target_task, spec.mapping)
-        transfer_info = family.rho(source, target, mapping, **spec.transfer_options)
+        variant = dict(condition.transfer)  # a [[variant]] row overrides the spec's mapping and transfer options
+        mapping = task_family.build_mapping(source_task, target_task, variant.pop("mapping", spec.mapping))
+        transfer_info = family.rho(source, target, mapping, **{**spec.transfer_options, **variant})
     elif condition.init != "scratch":
         family.control(condition.init, target, seed=seed, **condition.control_values)
     # target training, in chunks, until every threshold is reached or the time runs out
