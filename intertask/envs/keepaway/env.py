@@ -256,6 +256,16 @@ class Keepaway:
         c = self.config
         return f"keepaway {c.n_keepers}v{c.n_takers} {c.length:g}x{c.width:g} m, server {self.params.version}, {self.observation} observation"
 
+    @property
+    def task_options(self) -> dict:
+        """What rebuilds this task (saved in learner files): keepers, takers, field, server, turnover, observation, synch_mode."""
+        c = self.config
+        return {
+            "keepers": c.n_keepers, "takers": c.n_takers, "field": [float(c.length), float(c.width)],
+            "server": int(self.params.version), "turnover": int(c.turnover_cycles), "observation": self.observation,
+            "synch_mode": bool(c.synch_mode),
+        }
+
     # the fields a learner's TaskSpec reads (intertask.learners.TaskSpec.coerce(task))
     @property
     def n_agents(self) -> int:
