@@ -92,8 +92,10 @@ def test_one_backprop_step_against_numpy():
     assert a1 == int(np.argmax(y1[:2]))
     delta = 4.0 + 0.9 * y1[a1] - y0[a0]
     # gradient of y_a0 at s0
-    gW2 = np.zeros_like(W2); gW2[a0] = h0
-    gb2 = np.zeros(3); gb2[a0] = 1.0
+    gW2 = np.zeros_like(W2)
+    gW2[a0] = h0
+    gb2 = np.zeros(3)
+    gb2[a0] = 1.0
     dh = W2[a0] * h0 * (1 - h0)
     gW1, gb1 = np.outer(dh, x0), dh
     net = L.network(0)
@@ -106,7 +108,8 @@ def test_one_backprop_step_against_numpy():
     h1n, y1n = np_forward(x1, new["W1"], new["b1"], new["W2"], new["b2"])
     L.end_episode(0, 2.0)
     d2 = 2.0 - y1n[a1]
-    expect_b2 = new["b2"].copy(); expect_b2[a1] += 0.01 * d2
+    expect_b2 = new["b2"].copy()
+    expect_b2[a1] += 0.01 * d2
     np.testing.assert_allclose(net["b2"], expect_b2, rtol=1e-13)
     np.testing.assert_allclose(net["b1"], new["b1"] + 0.01 * d2 * new["W2"][a1] * h1n * (1 - h1n),
                                rtol=1e-13)
@@ -121,7 +124,8 @@ def test_gradient_formula_against_finite_differences():
     for k in range(3):
         for i in range(2):
             Wp, Wm = W1.copy(), W1.copy()
-            Wp[k, i] += eps; Wm[k, i] -= eps
+            Wp[k, i] += eps
+            Wm[k, i] -= eps
             numeric[k, i] = (np_forward(x, Wp, B1, W2, B2)[1][a]
                              - np_forward(x, Wm, B1, W2, B2)[1][a]) / (2 * eps)
     np.testing.assert_allclose(analytic, numeric, rtol=1e-7)
@@ -144,9 +148,11 @@ def test_accumulating_traces_with_lambda():
         a = acts[t - 1]
         delta = r + yn[acts[t]] - yp[a]
         g = {k: np.zeros_like(v) for k, v in p.items()}
-        g["W2"][a] = hp; g["b2"][a] = 1.0
+        g["W2"][a] = hp
+        g["b2"][a] = 1.0
         dh = p["W2"][a] * hp * (1 - hp)
-        g["W1"] = np.outer(dh, xs[t - 1]); g["b1"] = dh
+        g["W1"] = np.outer(dh, xs[t - 1])
+        g["b1"] = dh
         for k in p:
             e[k] = 0.5 * e[k] + g[k]
             p[k] = p[k] + 0.01 * delta * e[k]

@@ -167,7 +167,7 @@ def test_learning_reduces_td_error_on_a_fixed_return():
     L = RBFSarsa(TaskSpec("t", ["a", "b"], [2.0, 3.0], [20.0, 20.0], 2), epsilon=0.0)
     rng = world_seeds(0, 1)
     for _ in range(40):
-        a = L.start_episode(0, [4.1, 9.9], rng)
+        L.start_episode(0, [4.1, 9.9], rng)
         L.end_episode(0, 10.0)
     assert L.q_values(0, [4.1, 9.9]).max() == pytest.approx(10.0, rel=1e-2)
 

@@ -137,7 +137,10 @@ def test_hashed_memory_blocks_keep_tilings_together_and_spread_tiles():
 
 def test_indices_vectorised_equals_index():
     L = CMACSarsa(TaskSpec("t", ["a", "b"], [2.0, 10.0], [30.0, 180.0], 3))
-    v = np.array([0, 1, 1]); j = np.array([3, 0, 31]); t = np.array([-1, 4, 18]); a = np.array([2, 0, 1])
+    v = np.array([0, 1, 1])
+    j = np.array([3, 0, 31])
+    t = np.array([-1, 4, 18])
+    a = np.array([2, 0, 1])
     assert list(L.indices(v, j, t, a)) == [L.index(*args) for args in zip(v, j, t, a)]
 
 

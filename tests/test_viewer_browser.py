@@ -210,7 +210,7 @@ def test_page_loads_plays_and_draws_without_errors(page):
 def test_controls_change_the_shown_cycle(page):
     b, rep = page
     b.click("#play")  # pause (or play, if the replay already ran to its end)
-    if not b.js("window.keepawayReplay.playing") is False:
+    if b.js("window.keepawayReplay.playing") is not False:
         b.click("#play")
     assert b.js("window.keepawayReplay.playing") is False
     assert b.js("document.getElementById('play').textContent") == "Play"
