@@ -1,8 +1,8 @@
 """Keep numba's on-disk cache consistent with the package source.
 
 numba keys a cached function on the file that defines it, not on the files
-of the functions it calls, so an edit to ``skills.py`` would leave a cached
-``core.advance`` running the old skill code.  We therefore point numba's
+of the functions it calls, so an edit to ``players/skills.py`` would leave a
+cached ``cycle.advance`` running the old skill code.  We therefore point numba's
 cache at a directory named after a hash of the *compiled* part of the
 package: every module that uses numba, and every package module those import
 (transitively), since a compiled function may read their constants and

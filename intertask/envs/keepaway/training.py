@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from intertask.envs.keepaway import cycle as core
+from intertask.envs.keepaway import cycle
 from intertask.envs.keepaway.env import ENDINGS, Keepaway
 from intertask.learners import dispatch
 from intertask.learners.registry import get_learner
@@ -43,8 +43,8 @@ def train_loop(p, cfg, S, L, lrng, stop_cycle, max_episodes, log_start, log_dura
     """
     n = n_logged
     while S.cycle[0] < stop_cycle and n < max_episodes:
-        ev = core.advance(p, cfg, S, 0, -1, stop_cycle - S.cycle[0])
-        if ev == core.EV_DECISION:
+        ev = cycle.advance(p, cfg, S, 0, -1, stop_cycle - S.cycle[0])
+        if ev == cycle.EV_DECISION:
             k = S.pending[0]
             if not learn:
                 action = dispatch.greedy_action(L, k, S.obs[0], lrng, 0)
@@ -52,8 +52,8 @@ def train_loop(p, cfg, S, L, lrng, stop_cycle, max_episodes, log_start, log_dura
                 action = dispatch.start_episode(L, k, S.obs[0], lrng, 0)
             else:
                 action = dispatch.step(L, k, float(S.reward[0]), S.obs[0], lrng, 0)
-            core.advance(p, cfg, S, 0, action, 0)  # apply it; the next advance resumes the cycle
-        elif ev == core.EV_EPISODE_END:
+            cycle.advance(p, cfg, S, 0, action, 0)  # apply it; the next advance resumes the cycle
+        elif ev == cycle.EV_EPISODE_END:
             if learn:
                 for k in range(cfg.n_keepers):
                     if S.end_reward[0, k] >= 0:
@@ -233,8 +233,8 @@ class TrainResult:
             "last_window_mean_s": round(float(last.mean()), 3) if len(last) else None,
             "best_moving_average_s": round(float(ma.max()), 3) if len(ma) else None,
             "window": window,
-            "ended_out": round(float(np.mean(log.ended == core.ENDED_OUT)), 4) if len(log) else None,
-            "n_limit": int(np.sum(log.ended == core.ENDED_LIMIT)),
+            "ended_out": round(float(np.mean(log.ended == cycle.ENDED_OUT)), 4) if len(log) else None,
+            "n_limit": int(np.sum(log.ended == cycle.ENDED_LIMIT)),
         }
 
 
