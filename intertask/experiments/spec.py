@@ -340,6 +340,28 @@ def _check_protocol_section(sec: dict, where: str, family):
                 _err(f"{where}.{k}", f"must be a positive, finite number of {family.time_unit}, got {v!r}")
 
 
+def _rows(raw: dict, key: str):
+    """(path, table) of each row of an array of tables such as [[control]], after checking its shape."""
+    rows = raw.get(key, [])
+    if not isinstance(rows, list):
+        _err(key, f"must be an array of tables ([[{key}]])")
+    for i, row in enumerate(rows):
+        if not isinstance(row, dict):
+            _err(f"{key}[{i}]", "must be a table")
+        yield f"{key}[{i}]", row
+
+
+def _check_row_name(row: dict, path: str, seen: dict, key_of, what: str) -> None:
+    """A row's name: a non-empty string, unique once case and spaces are ignored (it keys the results store)."""
+    _check_type(row["name"], str, f"{path}.name")
+    if not row["name"].strip():
+        _err(f"{path}.name", "must be a non-empty name")
+    k = key_of(row["name"])
+    if k in seen:
+        _err(f"{path}.name", f"repeats the {what} name {seen[k]!r} (names are compared ignoring case and spaces)")
+    seen[k] = row["name"]
+
+
 def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     """Check every field of a parsed spec; raise :class:`SpecError` naming the first bad one."""
     if not isinstance(raw, dict):
@@ -408,20 +430,12 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     if "source_agent" in tr and not 0 <= tr["source_agent"] < source_task.n_agents:
         _err("transfer.source_agent", f"must be a source agent index 0..{source_task.n_agents - 1}, got {tr['source_agent']}")
     # the controls
-    controls = raw.get("control", [])
-    if not isinstance(controls, list):
-        _err("control", "must be an array of tables ([[control]])")
-    keys = {}
-    for i, c in enumerate(controls):
-        path = f"control[{i}]"
-        if not isinstance(c, dict):
-            _err(path, "must be a table")
+    names: dict[str, str] = {}
+    for path, c in _rows(raw, "control"):
         for k in ("name", "init"):
             if k not in c:
                 _err(f"{path}.{k}", "missing (required)")
-        _check_type(c["name"], str, f"{path}.name")
-        if not c["name"].strip():
-            _err(f"{path}.name", "must be a non-empty name")
+        _check_row_name(c, path, names, control_key, "control")
         if c["init"] not in learner.controls:
             _err(f"{path}.init", f"unknown initialisation {c['init']!r}; allowed values: {', '.join(learner.controls)}")
         ctl = learner.controls[c["init"]]
@@ -429,24 +443,12 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
         if ctl.check is not None:
             why = resolve(ctl.check)({k: c[k] for k in ctl.values if k in c})
             if why:
-                _err(f"{path}.high" if "high" in why else path, why)
-        k = control_key(c["name"])
-        if k in keys:
-            _err(f"{path}.name", f"repeats the control name {keys[k]!r} (names are compared ignoring case and spaces)")
-        keys[k] = c["name"]
+                _err(path, why)
     # the transfer variants: extra rows with their own mapping and transfer options
-    variants = raw.get("variant", [])
-    if not isinstance(variants, list):
-        _err("variant", "must be an array of tables ([[variant]])")
-    vkeys = {}
-    for i, v in enumerate(variants):
-        path = f"variant[{i}]"
-        if not isinstance(v, dict):
-            _err(path, "must be a table")
+    names = {}
+    for path, v in _rows(raw, "variant"):
         _check_keys(v, {"name", "source_episodes", "mapping", *learner.transfer_options}, path, required=("name",))
-        _check_type(v["name"], str, f"{path}.name")
-        if not v["name"].strip():
-            _err(f"{path}.name", "must be a non-empty name")
+        _check_row_name(v, path, names, variant_key, "variant")
         if "mapping" in v and (not isinstance(v["mapping"], str) or v["mapping"] not in family.mappings):
             _err(f"{path}.mapping", f"unknown mapping {v['mapping']!r}; allowed values: {', '.join(family.mappings)}")
         for k, f in learner.transfer_options.items():
@@ -458,10 +460,6 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
             se = v["source_episodes"]
             if not isinstance(se, list) or not se or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 1 for e in se) or len(set(se)) != len(se):
                 _err(f"{path}.source_episodes", f"must be a non-empty list of distinct whole numbers >= 1, got {se!r}")
-        k = variant_key(v["name"])
-        if k in vkeys:
-            _err(f"{path}.name", f"repeats the variant name {vkeys[k]!r} (names are compared ignoring case and spaces)")
-        vkeys[k] = v["name"]
     # the learner's own options are checked by building one
     opts = {k: v for k, v in lr.items() if k not in ("fa", "family")}
     try:
