@@ -154,3 +154,18 @@ register_learner(
         },
     )
 )
+
+
+# Neural Fitted Q iteration with the Q-Batch rule (seed 003): a batch learner.  Its control
+# rows set the update rule, so that one spec compares Q-Batch (the [learner]
+# default) with Q-learning (Figure 4.8) without a source task.
+register_learner(
+    LearnerFamily(
+        name="nfq",
+        title="Neural Fitted Q iteration, Q-Batch or Q-learning rule (seed 003)",
+        kind="batch",
+        build="intertask.learners.nfq:build",
+        load="intertask.learners.nfq:load",
+        controls={"qlearning": Control("intertask.learners.nfq:use_qlearning"), "qbatch": Control("intertask.learners.nfq:use_qbatch")},
+    )
+)
