@@ -42,3 +42,18 @@ def _register_sjs_gymnasium() -> None:
 
 
 _register_sjs_gymnasium()
+
+# Half Field Offense (intertask.envs.hfo): one striker, Tuple(Discrete(4), Box(6)) actions
+HFO_GYMNASIUM_ID = "intertask/HalfFieldOffense-v0"
+
+
+def _register_hfo_gymnasium() -> None:
+    try:
+        import gymnasium
+    except ImportError:
+        return
+    if HFO_GYMNASIUM_ID not in gymnasium.registry:
+        gymnasium.register(id=HFO_GYMNASIUM_ID, entry_point="intertask.envs.hfo.gym_env:HalfFieldOffenseEnv", nondeterministic=False)
+
+
+_register_hfo_gymnasium()

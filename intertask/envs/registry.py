@@ -153,7 +153,7 @@ def task_names() -> tuple[str, ...]:
     return tuple(sorted(TASKS))
 
 
-_BUILTIN = ("intertask.envs.keepaway.task", "intertask.envs.sjs.task", "intertask.envs.msl.task")
+_BUILTIN = ("intertask.envs.keepaway.task", "intertask.envs.sjs.task", "intertask.envs.msl.task", "intertask.envs.hfo.task")
 
 
 def _register_builtin() -> None:

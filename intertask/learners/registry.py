@@ -169,3 +169,17 @@ register_learner(
         controls={"qlearning": Control("intertask.learners.nfq:use_qlearning"), "qbatch": Control("intertask.learners.nfq:use_qbatch")},
     )
 )
+
+
+# P-DDPG (seed 004): the HFO striker; its rho carries the learner (weights, targets, Adam, replay) to the next phase.
+register_learner(
+    LearnerFamily(
+        name="pddpg",
+        title="parameterized-action DDPG with inverting gradients (Hausknecht & Stone; PyTorch)",
+        kind="off-policy-deep",
+        build="intertask.learners.pddpg:build",
+        load="intertask.learners.pddpg:load",
+        transfer="intertask.learners.pddpg:rho_carry",
+        transfer_options={"replay": Field(bool, default=True, help="carry the replay memory too (seed 004 §3.1)")},
+    )
+)

@@ -1,10 +1,12 @@
 """Server parameters of the soccer world, with rcssserver's own names.
 
-Two named sets are provided:
+Three named sets are provided:
 
 * :data:`SERVER_9` -- the 9.4.5-era values that the Keepaway papers ran on
   (rcssserver 9.x-11.x ``param.h``): ball speed max 2.7, player speed max 1.2,
   no kick noise, per-axis (box) movement noise, backward dashes allowed.
+* :data:`SERVER_15` -- rcssserver 15.2.2, HFO's fork: 19's values but the
+  v15 dash (backward power, 45-degree dash directions, back dash rate 0.6).
 * :data:`SERVER_19` -- rcssserver 19.0 (``serverparam.cpp`` at HEAD): ball
   speed max 3.0, player speed max 1.05, kick noise 0.1, polar movement noise,
   no backward dash power (``min_dash_power`` 0, a dash direction instead).
@@ -131,11 +133,20 @@ SERVER_19 = ServerParams(
 )
 """rcssserver 19.0 defaults (the modern set)."""
 
-PARAMETER_SETS = {9: SERVER_9, 19: SERVER_19}
+SERVER_15 = SERVER_19._replace(version=15, min_dash_power=-100.0, dash_angle_step=45.0, back_dash_rate=0.6)
+"""rcssserver 15.2.2, the version HFO's fork (mhauskn/rcssserver) reports.
+
+It differs from 19 where a striker's dash is concerned: backward dash power is
+still allowed (``min_dash_power`` -100, 0 since 17.0), dash directions are
+rounded to 45 degrees (1 degree since 16.0) and a backward dash keeps 0.6 of
+its power (0.7 since 17.0); kick noise, speeds, stamina and its capacity are
+19's (HFO notes A.4: dash angle step 45, side 0.4, back 0.6)."""
+
+PARAMETER_SETS = {9: SERVER_9, 15: SERVER_15, 19: SERVER_19}
 
 
 def server_params(version: int | str) -> ServerParams:
-    """The named parameter set for ``--server {9,19}``."""
+    """The named parameter set for ``--server {9,15,19}``."""
     try:
         return PARAMETER_SETS[int(version)]
     except (KeyError, ValueError):

@@ -1,0 +1,77 @@
+"""The ``intertask hfo`` commands.
+
+::
+
+    intertask hfo eval --striker hand --goalie none --phase 5 --episodes 1000 --json
+    intertask hfo eval --striker runs/seed004/Agent1/phase2.npz --phase 2 --episodes 100
+    intertask hfo curriculum experiments/seed004_table3.toml --quick --agent Agent1 --out runs/seed004
+
+``add_hfo_parser(subparsers)`` adds the command; handlers raise ``ValueError`` /
+``FileNotFoundError`` with one line for bad input (``intertask: error: ...``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from intertask._argtypes import int_at_least
+
+
+def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``hfo`` (with ``eval`` and ``curriculum``) to ``subparsers``; returns the ``hfo`` parser."""
+    p = subparsers.add_parser("hfo", help="Half Field Offense: evaluate strikers, run seed 004's curriculum")
+    sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum}")
+    ev = sub.add_parser("eval", help="play a striker (hand-coded, random or a saved P-DDPG learner) and report how episodes end")
+    ev.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
+    ev.add_argument("--goalie", choices=("none", "stationary"), default="none", help="none (empty goal) or stationary at the goal's centre (default none)")
+    ev.add_argument("--capacity", type=float, default=None, help="goalie capacity p in [0, 1] (only 0 until the agent2d goalie exists)")
+    ev.add_argument("--phase", type=int, default=5, help="start positions of seed 004 Table 2's phase 1..10 (default 5)")
+    ev.add_argument("--episodes", type=int_at_least("--episodes", 1), default=100, help="episodes (default 100)")
+    ev.add_argument("--seed", type=int_at_least("--seed", 0), default=0, help="seed (default 0)")
+    ev.add_argument("--server", type=int, choices=(15, 19), default=15, help="server parameter set (default 15, HFO's fork)")
+    ev.add_argument("--y-reading", choices=("table", "hfo_flags"), default="table", help="Table 2's y metres (default) or the author's HFO flags (half)")
+    ev.add_argument("--json", action="store_true", help="print one JSON object (goal_rate, captured, out, timeout, mean_cycles)")
+    ev.set_defaults(func=run_eval)
+    cu = sub.add_parser("curriculum", help="train P-DDPG strikers through a curriculum of phases (seed 004)")
+    cu.add_argument("spec", help="curriculum TOML file (experiments/seed004_table3.toml)")
+    cu.add_argument("--quick", action="store_true", help="the file's [quick] settings, labelled QUICK")
+    cu.add_argument("--agent", default=None, help="run only this agent (default: every agent, one after another)")
+    cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
+    cu.set_defaults(func=run_curriculum_cmd)
+    return p
+
+
+def run_eval(args) -> int:
+    from intertask.envs.hfo.env import HalfFieldOffense, evaluate_builtin
+
+    opts = {"server": args.server, "y_reading": args.y_reading, "capacity": args.capacity}
+    if args.striker in ("hand", "random"):
+        res = evaluate_builtin(args.striker, phase=args.phase, goalie=args.goalie, episodes=args.episodes, seed=args.seed, n_worlds=min(args.episodes, 64), **opts)
+    else:
+        from intertask.envs.hfo.curriculum import greedy_evaluation
+        from intertask.learners.pddpg import PDDPG
+
+        task = HalfFieldOffense(phase=args.phase, goalie=args.goalie, n_worlds=args.episodes, seed=args.seed, **opts)
+        learner = PDDPG.from_file(args.striker, n_features=task.n_features)
+        res = greedy_evaluation(learner, task)
+    res = {"striker": args.striker, "goalie": args.goalie, "phase": args.phase, **res}
+    if args.json:
+        print(json.dumps(res, allow_nan=False))
+    else:
+        print(f"{args.striker} striker, phase {args.phase}, goalie {args.goalie}, {res['episodes']} episodes: goal rate {res['goal_rate']:.3f}, "
+              f"captured {res['captured']:.3f}, out {res['out']:.3f}, timeout {res['timeout']:.3f}, mean {res['mean_cycles']:.1f} cycles")
+    return 0
+
+
+def run_curriculum_cmd(args) -> int:
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = load_curriculum(args.spec, quick=args.quick)
+    names = [a.name for a in spec.agents]
+    if args.agent is not None and args.agent not in names:
+        raise ValueError(f"unknown agent {args.agent!r}; the spec has: {', '.join(names)}")
+    for i, name in enumerate(names):
+        if args.agent is None or name == args.agent:
+            run_curriculum(spec, i, args.out, log=lambda m: print(m, flush=True))
+    return 0

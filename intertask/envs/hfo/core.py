@@ -1,0 +1,472 @@
+"""Half Field Offense's compiled core: the state, the referee, the features and the built-in strikers.
+
+The world is :mod:`intertask.sim.rcss` (its kick, dash with direction, turn,
+movement noise, collisions, stamina); this module adds what HFO's patched
+server (``HFORef`` in mhauskn/rcssserver ``referee.cpp``) and its client
+(``lowlevel_feature_extractor.cpp``) add on top.  Player 0 is the striker
+(offense unum 11); player 1, when there is one, is the goalie (defense unum 1).
+
+One cycle of world ``b`` (:func:`step_world`):
+
+1. the striker's command: ``Dash(power, direction)``, ``Turn(direction)``,
+   ``Tackle(direction)`` (offense cannot tackle in HFO: nothing happens and the
+   last-action flag is -1) or ``Kick(power, direction)`` (no effect unless the
+   ball is kickable);
+2. the goalie's command (the stationary goalie sends none);
+3. every object moves, overlaps are resolved (the server's order);
+4. the referee: a **goal** when the ball's path crossed the goal line between
+   the posts; **out** when the ball left x in [0, 52.5], |y| <= 34 (players may
+   leave); **captured** as soon as the ball lies within the goalie's kickable
+   area (HFO needs no catch); **out of time** after ``max_cycles`` striker
+   actions (500 in seed 004 §3.3) or, when ``untouched_time`` > 0, when no
+   player could kick the ball for that many cycles (HFO's rule, off by
+   default: the paper lists four ends);
+5. stamina is updated; the features are written to ``S.obs[b]``.
+
+The goal posts are not physical objects here (the world has no posts): a ball
+that would bounce off a post passes or misses by its centre's crossing point.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from intertask._jit import kernel
+from intertask.envs.hfo.phases import GOAL_HALF_WIDTH, GOAL_LINE_X, HALF_WIDTH
+from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_TURN, View, ball_pred, hypot, player_model
+from intertask.players.skills import accelerate_ball_to_velocity, kick_to, move_to_pos
+from intertask.rng import randint, uniform, world_seeds
+from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
+from intertask.sim.rcss.physics import collisions, dash, kick, move_objects, turn, update_stamina
+
+# HFO's status codes (hfo/hfo.py)
+IN_GAME, GOAL, CAPTURED, OUT_OF_BOUNDS, OUT_OF_TIME = 0, 1, 2, 3, 4
+STATUS_NAMES = ("in_game", "goal", "captured", "out", "timeout")
+
+# the four low-level actions, in HFO's order (and the actor's score order)
+DASH, TURN, TACKLE, KICK = 0, 1, 2, 3
+# the flat parameter vector: [dash power, dash dir, turn dir, tackle dir, kick power, kick dir]
+P_DASH_POWER, P_DASH_DIR, P_TURN_DIR, P_TACKLE_DIR, P_KICK_POWER, P_KICK_DIR = 0, 1, 2, 3, 4, 5
+N_PARAMS = 6
+
+GOALIE_NONE, GOALIE_STATIONARY = 0, 1
+GOALIES = {"none": GOALIE_NONE, "stationary": GOALIE_STATIONARY}
+
+STRIKER_RANDOM, STRIKER_HAND = 0, 1
+
+# the 2017-08..2018-09 feature layout (seed 004's era): proximity over 62.5 m, out-of-bounds over 52.5 / 68
+MAX_HFO_DIST = math.sqrt(52.5 * 52.5 + 34.0 * 34.0)
+SELF_SPEED_MAX = 0.46
+PLAYER_SPEED_MAX = 0.75
+BALL_SPEED_MAX = 5.0
+STAMINA_NORM = 8000.0
+N_BASIC_FEATURES = 58
+GOALIE_UNUM = 1
+
+# HFO resetField's ten offsets of offense players from the ball, in units of 10.5 m
+_OFFENSE_OFFSETS = np.array([[-1, -1], [-1, 1], [1, 1], [1, -1], [0, 2], [0, -2], [-2, -2], [-2, 2], [2, 2], [2, -2]], dtype=np.float64)
+
+# the landmarks of features 13-45, in order: goal centre, goal posts, penalty box centre/top/bottom,
+# the left-middle of the half field, the four corners
+_LANDMARKS = np.array(
+    [
+        [52.5, 0.0], [52.5, -GOAL_HALF_WIDTH], [52.5, GOAL_HALF_WIDTH],
+        [52.5 - 16.5, 0.0], [36.0, -20.16], [36.0, 20.16], [0.0, 0.0],
+        [0.0, -34.0], [52.5, -34.0], [52.5, 34.0], [0.0, 34.0],
+    ]
+)
+
+
+def n_features(goalie: int) -> int:
+    """58 basic features + 9 per other player + the last-action flag: 59 alone, 68 with a goalie."""
+    return N_BASIC_FEATURES + (9 if goalie != GOALIE_NONE else 0) + 1
+
+
+class HFOConfig(NamedTuple):
+    """The scalars of one HFO task (compiled code reads them by value)."""
+
+    goalie: int
+    ball_x_lo: float
+    ball_x_hi: float
+    ball_y_lo: float
+    ball_y_hi: float
+    striker_dist: float  # < 0: HFO's default placement
+    max_cycles: int
+    untouched_time: int  # 0: off
+    shaped: bool
+    shaping_scale: float
+
+
+class HFOState(NamedTuple):
+    """A batch of HFO worlds: the rcss :class:`~intertask.sim.rcss.world.World` fields, then the task's."""
+
+    ball_pos: np.ndarray
+    ball_vel: np.ndarray
+    ball_acc: np.ndarray
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+    body: np.ndarray
+    stamina: np.ndarray
+    effort: np.ndarray
+    recovery: np.ndarray
+    capacity: np.ndarray
+    rng: np.ndarray
+    cycle: np.ndarray
+    # the task's
+    status: np.ndarray  # (B,) int64: IN_GAME or how the episode ended
+    ep_cycle: np.ndarray  # (B,) int64: striker actions this episode
+    last_ok: np.ndarray  # (B,) bool: the last action could take effect (HFO's last-action flag)
+    untouched: np.ndarray  # (B,) int64: cycles since a player could kick the ball
+    touched: np.ndarray  # (B,) bool: the striker kicked the ball last (shaping credit)
+    prev_goal_dist: np.ndarray  # (B,) ball-goal distance in normalised feature units, last cycle
+    reward: np.ndarray  # (B,) the reward of the last step
+    obs: np.ndarray  # (B, F) the features
+
+
+def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
+    B, P = n_worlds, 1 if goalie == GOALIE_NONE else 2
+    return HFOState(
+        ball_pos=np.zeros((B, 2)), ball_vel=np.zeros((B, 2)), ball_acc=np.zeros((B, 2)),
+        pos=np.zeros((B, P, 2)), vel=np.zeros((B, P, 2)), acc=np.zeros((B, P, 2)), body=np.zeros((B, P)),
+        stamina=np.full((B, P), p.stamina_max), effort=np.full((B, P), p.effort_init), recovery=np.ones((B, P)),
+        capacity=np.full((B, P), p.stamina_capacity), rng=world_seeds(seed, B), cycle=np.zeros(B, dtype=np.int64),
+        status=np.zeros(B, dtype=np.int64), ep_cycle=np.zeros(B, dtype=np.int64), last_ok=np.ones(B, dtype=np.bool_),
+        untouched=np.zeros(B, dtype=np.int64), touched=np.zeros(B, dtype=np.bool_), prev_goal_dist=np.zeros(B),
+        reward=np.zeros(B), obs=np.zeros((B, n_features(goalie))),
+    )
+
+
+def full_state_view(S: HFOState) -> View:
+    """The players' view in full-state mode: the truth, last seen now (ages 0)."""
+    z = np.zeros(S.body.shape, dtype=np.int64)
+    return View(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.pos, S.vel, S.body, z, z)
+
+
+# --------------------------------------------------------------------------- features
+
+
+@njit(cache=True, inline="always")
+def _flag(x):
+    return 1.0 if x else -1.0
+
+
+@njit(cache=True, inline="always")
+def _norm(v, lo, hi):
+    """Linear map of [lo, hi] onto [-1, 1], clipped."""
+    v = lo if v < lo else (hi if v > hi else v)
+    return 2.0 * (v - lo) / (hi - lo) - 1.0
+
+
+@njit(cache=True, inline="always")
+def _proximity(d, dmax):
+    """HFO's proximity: 1 - clip(d / dmax, 0, 1), rescaled from [0, 1] to [-1, 1] (1 = here, -1 = dmax away)."""
+    r = d / dmax
+    r = 0.0 if r < 0.0 else (1.0 if r > 1.0 else r)
+    return 2.0 * (1.0 - r) - 1.0
+
+
+@kernel
+def _landmark(o, i, sx, sy, body, lx, ly):
+    """(sin, cos) of the landmark's direction relative to the body, then its proximity."""
+    dx = lx - sx
+    dy = ly - sy
+    ang = (math.atan2(dy, dx) * RAD if (dx != 0.0 or dy != 0.0) else 0.0) - body
+    o[i] = math.sin(ang * DEG)
+    o[i + 1] = math.cos(ang * DEG)
+    o[i + 2] = _proximity(math.sqrt(dx * dx + dy * dy), MAX_HFO_DIST)
+
+
+@kernel
+def _angle(o, i, deg):
+    o[i] = math.sin(deg * DEG)
+    o[i + 1] = math.cos(deg * DEG)
+
+
+@kernel
+def write_features(p, cfg, S, b):
+    """HFO's low-level features of the striker, full state, into ``S.obs[b]`` (every value in [-1, 1])."""
+    o = S.obs[b]
+    sx = S.pos[b, 0, 0]
+    sy = S.pos[b, 0, 1]
+    vx = S.vel[b, 0, 0]
+    vy = S.vel[b, 0, 1]
+    body = S.body[b, 0]
+    speed = math.sqrt(vx * vx + vy * vy)
+    vel_dir = math.atan2(vy, vx) * RAD if speed > 0.0 else 0.0
+    bx = S.ball_pos[b, 0]
+    by = S.ball_pos[b, 1]
+    d_ball = math.sqrt((bx - sx) ** 2 + (by - sy) ** 2)
+    o[0] = 1.0  # self position valid
+    o[1] = 1.0  # self velocity valid
+    _angle(o, 2, body - vel_dir)
+    o[4] = _norm(speed, 0.0, SELF_SPEED_MAX)
+    _angle(o, 5, body)
+    o[7] = _norm(S.stamina[b, 0], 0.0, STAMINA_NORM)
+    o[8] = -1.0  # frozen: nobody tackles the striker
+    # colliding: the server leaves colliding objects just touching
+    o[9] = _flag(d_ball < p.ball_size + p.player_size + 0.01)
+    near_player = False
+    for i in range(1, S.pos.shape[1]):
+        if math.sqrt((S.pos[b, i, 0] - sx) ** 2 + (S.pos[b, i, 1] - sy) ** 2) < 2.0 * p.player_size + 0.01:
+            near_player = True
+    o[10] = _flag(near_player)
+    o[11] = -1.0  # colliding with a post: the world has no posts
+    o[12] = _flag(d_ball <= p.kickable_margin + p.player_size + p.ball_size)
+    for k in range(_LANDMARKS.shape[0]):
+        _landmark(o, 13 + 3 * k, sx, sy, body, _LANDMARKS[k, 0], _LANDMARKS[k, 1])
+    o[46] = _proximity(sx, GOAL_LINE_X)  # out-of-bounds left
+    o[47] = _proximity(GOAL_LINE_X - sx, GOAL_LINE_X)  # right
+    o[48] = _proximity(HALF_WIDTH + sy, 2.0 * HALF_WIDTH)  # top
+    o[49] = _proximity(HALF_WIDTH - sy, 2.0 * HALF_WIDTH)  # bottom
+    o[50] = 1.0  # ball position valid
+    _landmark(o, 51, sx, sy, body, bx, by)
+    o[54] = 1.0  # ball velocity valid
+    bvx = S.ball_vel[b, 0]
+    bvy = S.ball_vel[b, 1]
+    bspeed = math.sqrt(bvx * bvx + bvy * bvy)
+    o[55] = _norm(bspeed, 0.0, BALL_SPEED_MAX)
+    _angle(o, 56, math.atan2(bvy, bvx) * RAD if bspeed > 0.0 else 0.0)
+    i = N_BASIC_FEATURES
+    if cfg.goalie != GOALIE_NONE:
+        gx = S.pos[b, 1, 0]
+        gy = S.pos[b, 1, 1]
+        if gx > 0.0:  # HFO lists only players inside the half field
+            gvx = S.vel[b, 1, 0]
+            gvy = S.vel[b, 1, 1]
+            gspeed = math.sqrt(gvx * gvx + gvy * gvy)
+            _landmark(o, i, sx, sy, body, gx, gy)
+            _angle(o, i + 3, S.body[b, 1])
+            o[i + 5] = _norm(gspeed, 0.0, PLAYER_SPEED_MAX)
+            _angle(o, i + 6, math.atan2(gvy, gvx) * RAD if gspeed > 0.0 else 0.0)
+            o[i + 8] = GOALIE_UNUM / 100.0
+        else:
+            for j in range(8):
+                o[i + j] = 0.0
+            o[i + 8] = -1.0
+        i += 9
+    o[i] = _flag(S.last_ok[b])
+
+
+@njit(cache=True, inline="always")
+def _goal_dist_units(bx, by):
+    """The ball-goal distance in normalised feature units (1 - proximity, in [0, 2]), as dqn-hfo's shaping reads it."""
+    d = math.sqrt((GOAL_LINE_X - bx) ** 2 + by * by)
+    return 1.0 - _proximity(d, MAX_HFO_DIST)
+
+
+# --------------------------------------------------------------------------- reset and step
+
+
+@kernel
+def reset_world(p, cfg, S, b):
+    """HFORef::resetField for world ``b``: the phase's start region, the goalie at the goal's centre."""
+    bx = uniform(S.rng, b, cfg.ball_x_lo, cfg.ball_x_hi) if cfg.ball_x_hi > cfg.ball_x_lo else cfg.ball_x_lo
+    by = uniform(S.rng, b, cfg.ball_y_lo, cfg.ball_y_hi) if cfg.ball_y_hi > cfg.ball_y_lo else cfg.ball_y_lo
+    S.ball_pos[b, 0] = bx
+    S.ball_pos[b, 1] = by
+    kickable = p.kickable_margin + p.player_size + p.ball_size
+    if cfg.striker_dist == 0.0:  # --offense-on-ball
+        sx = bx - 0.1
+        sy = by
+    elif cfg.striker_dist > 0.0:
+        sx = bx - (kickable + cfg.striker_dist)
+        sy = by
+    else:
+        k = randint(S.rng, b, _OFFENSE_OFFSETS.shape[0])
+        sx = bx + 10.5 * (uniform(S.rng, b, 0.0, 1.0) + _OFFENSE_OFFSETS[k, 0])
+        sy = by + 10.5 * (uniform(S.rng, b, 0.0, 1.0) + _OFFENSE_OFFSETS[k, 1])
+        sx = min(max(sx, -0.1), GOAL_LINE_X)
+        sy = min(max(sy, -27.2), 27.2)
+    S.pos[b, 0, 0] = sx
+    S.pos[b, 0, 1] = sy
+    S.body[b, 0] = normalize_angle(uniform(S.rng, b, -180.0, 180.0))
+    if cfg.goalie != GOALIE_NONE:
+        S.pos[b, 1, 0] = GOAL_LINE_X
+        S.pos[b, 1, 1] = 0.0
+        S.body[b, 1] = 180.0  # facing the field
+    for i in range(S.pos.shape[1]):
+        for a in range(2):
+            S.vel[b, i, a] = 0.0
+            S.acc[b, i, a] = 0.0
+        S.stamina[b, i] = p.stamina_max
+        S.effort[b, i] = p.effort_init
+        S.recovery[b, i] = 1.0
+        S.capacity[b, i] = p.stamina_capacity
+    for a in range(2):
+        S.ball_vel[b, a] = 0.0
+        S.ball_acc[b, a] = 0.0
+    S.status[b] = IN_GAME
+    S.ep_cycle[b] = 0
+    S.last_ok[b] = True
+    S.untouched[b] = 0
+    S.touched[b] = False
+    S.prev_goal_dist[b] = _goal_dist_units(bx, by)
+    S.reward[b] = 0.0
+    write_features(p, cfg, S, b)
+
+
+@kernel
+def step_world(p, cfg, S, b, kind, par):
+    """One cycle of world ``b`` with the striker's action ``kind`` and the flat parameters ``par`` (6,).
+
+    Returns the status after the cycle; a world whose episode has ended is left as it is (reset it).
+    """
+    if S.status[b] != IN_GAME:
+        return S.status[b]
+    ok = True
+    if kind == DASH:
+        dash(p, S, b, 0, par[P_DASH_POWER], par[P_DASH_DIR])
+    elif kind == TURN:
+        turn(p, S, b, 0, par[P_TURN_DIR])
+    elif kind == TACKLE:
+        ok = False  # HFO: offense players cannot tackle
+    else:
+        ok = kick(p, S, b, 0, min(max(par[P_KICK_POWER], 0.0), p.maxpower), par[P_KICK_DIR])
+        if ok:
+            S.touched[b] = True
+    S.last_ok[b] = ok
+    # the stationary goalie sends no command
+    bx0 = S.ball_pos[b, 0]
+    by0 = S.ball_pos[b, 1]
+    move_objects(p, S, b)
+    collisions(p, S, b)
+    status = _referee(p, cfg, S, b, bx0, by0)
+    reward = 5.0 if status == GOAL else 0.0
+    if cfg.shaped:
+        d = _goal_dist_units(S.ball_pos[b, 0], S.ball_pos[b, 1])
+        if status == IN_GAME and S.touched[b]:  # dqn-hfo: credited while the striker has the ball; zero at the end
+            reward += cfg.shaping_scale * (S.prev_goal_dist[b] - d)
+        S.prev_goal_dist[b] = d
+    for i in range(S.pos.shape[1]):
+        update_stamina(p, S, b, i)
+    S.reward[b] = reward
+    S.status[b] = status
+    S.cycle[b] += 1
+    write_features(p, cfg, S, b)
+    return status
+
+
+@kernel
+def _referee(p, cfg, S, b, bx0, by0):
+    """HFORef::analyse after the cycle's movement: goal, out of bounds, captured, out of time, in that order."""
+    S.ep_cycle[b] += 1
+    bx = S.ball_pos[b, 0]
+    by = S.ball_pos[b, 1]
+    kickable = p.kickable_margin + p.player_size + p.ball_size
+    if bx > GOAL_LINE_X:
+        t = (GOAL_LINE_X - bx0) / (bx - bx0) if bx != bx0 else 0.0
+        y_cross = by0 + t * (by - by0)
+        return GOAL if abs(y_cross) < GOAL_HALF_WIDTH else OUT_OF_BOUNDS
+    if bx < 0.0 or abs(by) > HALF_WIDTH:
+        return OUT_OF_BOUNDS
+    anyone_kickable = False
+    for i in range(S.pos.shape[1]):
+        d = math.sqrt((S.pos[b, i, 0] - bx) ** 2 + (S.pos[b, i, 1] - by) ** 2)
+        if d <= kickable:
+            anyone_kickable = True
+            if i == 1:
+                return CAPTURED  # the goalie: at once, no catch needed
+    if anyone_kickable:
+        S.untouched[b] = 0
+    else:
+        S.untouched[b] += 1
+    if cfg.untouched_time > 0 and S.untouched[b] > cfg.untouched_time:
+        return OUT_OF_TIME
+    if S.ep_cycle[b] >= cfg.max_cycles:
+        return OUT_OF_TIME
+    return IN_GAME
+
+
+# --------------------------------------------------------------------------- the built-in strikers
+
+SHOOT_RANGE = 20.0  # metres from the goal centre within which the hand-coded striker shoots
+DRIBBLE_SPEED = 0.9  # ball speed of a dribble kick (m/cycle): the striker (1.05 max) catches up
+POST_MARGIN = 1.0  # aim this far inside the post
+
+
+@kernel
+def random_action(S, b, par):
+    """dqn-hfo's random actor output: scores U(-1, 1) with Tackle masked (so Dash, Turn, Kick uniform), params in HFO's ranges."""
+    c = randint(S.rng, b, 3)
+    kind = DASH if c == 0 else (TURN if c == 1 else KICK)
+    par[P_DASH_POWER] = uniform(S.rng, b, -100.0, 100.0)
+    par[P_DASH_DIR] = uniform(S.rng, b, -180.0, 180.0)
+    par[P_TURN_DIR] = uniform(S.rng, b, -180.0, 180.0)
+    par[P_TACKLE_DIR] = uniform(S.rng, b, -180.0, 180.0)
+    par[P_KICK_POWER] = uniform(S.rng, b, 0.0, 100.0)
+    par[P_KICK_DIR] = uniform(S.rng, b, -180.0, 180.0)
+    return kind
+
+
+@kernel
+def hand_action(p, S, V, b, par):
+    """The hand-coded striker: intercept the ball, dribble towards the goal, shoot at the far corner from the goalie.
+
+    Built from the UvA skills of :mod:`intertask.players.skills` on the full state.
+    """
+    k = player_model(p)
+    for j in range(N_PARAMS):
+        par[j] = 0.0
+    sx = S.pos[b, 0, 0]
+    sy = S.pos[b, 0, 1]
+    bx = S.ball_pos[b, 0]
+    by = S.ball_pos[b, 1]
+    n_players = S.pos.shape[1]
+    kickable = p.kickable_margin + p.player_size + p.ball_size
+    if hypot(bx - sx, by - sy) <= kickable:
+        keeper_y = S.pos[b, 1, 1] if n_players > 1 else 0.0
+        if keeper_y != 0.0:
+            side = -1.0 if keeper_y > 0.0 else 1.0
+        else:
+            side = 1.0 if by > 0.0 else -1.0  # a goalie at the centre: the corner on the ball's side
+        ty = side * (GOAL_HALF_WIDTH - POST_MARGIN)
+        if hypot(GOAL_LINE_X - bx, by) < SHOOT_RANGE:
+            kind, v1, v2 = kick_to(k, V, b, 0, 1, n_players, GOAL_LINE_X + 2.0, ty, 2.5)
+        else:  # dribble: a short kick along the line to the goal's centre
+            a = math.atan2(-by, GOAL_LINE_X - bx)
+            kind, v1, v2 = accelerate_ball_to_velocity(k, V, b, 0, DRIBBLE_SPEED * math.cos(a), DRIBBLE_SPEED * math.sin(a))
+        if kind == CMD_KICK:
+            par[P_KICK_POWER] = min(max(v1, 0.0), p.maxpower)
+            par[P_KICK_DIR] = v2
+            return KICK
+        if kind == CMD_TURN:
+            par[P_TURN_DIR] = v1
+            return TURN
+        par[P_DASH_POWER] = v1 if kind == CMD_DASH else 0.0
+        return DASH
+    # intercept: the first predicted ball position the striker can reach in time
+    tx = bx
+    ty = by
+    for n in range(1, 40):
+        qx, qy, _, _ = ball_pred(k, bx, by, S.ball_vel[b, 0], S.ball_vel[b, 1], n)
+        if hypot(qx - sx, qy - sy) - 0.8 * kickable <= n * p.player_speed_max * 0.9:
+            tx = qx
+            ty = qy
+            break
+        tx = qx
+        ty = qy
+    kind, v1, _ = move_to_pos(k, V, b, 0, tx, ty, 7.0, 0.0)
+    if kind == CMD_TURN:
+        par[P_TURN_DIR] = v1
+        return TURN
+    par[P_DASH_POWER] = v1 if kind == CMD_DASH else 0.0
+    return DASH
+
+
+@kernel
+def run_episodes(p, cfg, S, V, striker, per_world, par, out_status, out_cycles):
+    """``per_world`` episodes in each world with a built-in striker; episode e of world b goes to row b * per_world + e."""
+    for b in range(S.ball_pos.shape[0]):
+        for e in range(per_world):
+            reset_world(p, cfg, S, b)
+            status = IN_GAME
+            while status == IN_GAME:
+                kind = hand_action(p, S, V, b, par[b]) if striker == STRIKER_HAND else random_action(S, b, par[b])
+                status = step_world(p, cfg, S, b, kind, par[b])
+            out_status[b * per_world + e] = status
+            out_cycles[b * per_world + e] = S.ep_cycle[b]

@@ -1,0 +1,294 @@
+"""Seed 004's curriculum: one P-DDPG striker trained through phases, its learner carried from phase to phase.
+
+::
+
+    spec = load_curriculum("experiments/seed004_table3.toml", quick=True)
+    result = run_curriculum(spec, agent=0, out_dir="runs/seed004")
+
+What carries over (seed 004 §3.1: "the action-value function approximation
+... along with the replay memory, was preserved"): the **same learner
+object** continues -- actor, critic, both targets, the Adam state, the replay
+memory and the exploration counter (so epsilon anneals once, over the first
+10,000 actions of the agent's life, "at initialization").  Only the task
+changes: start region, goalie, reward.
+
+A phase ends (:class:`PhaseTrainer`):
+
+* ``advance = "goal_rate"`` (agents 1, 2, 5, 6): at the first greedy
+  evaluation (``eval_episodes`` episodes, epsilon 0, every ``eval_every``
+  iterations) whose goal rate reaches ``threshold`` (0.96; ``final_threshold``,
+  1.00, for the last phase: "until they reached flawless performance");
+* ``advance = "iterations"`` (agents 3, 4, 7, 8): after ``phase_iterations``
+  (500,000) iterations;
+* either way at ``max_phase_iterations`` at the latest.
+
+"Iteration" is one agent action (seed 004 §3.3) by default; with
+``iteration_unit = "update"`` it is one minibatch update (the authors' code).
+Both counts are logged at every evaluation.  The learner is saved after every
+phase (``phase<k>.npz``, replay included) and ``progress.json`` records the
+phases done, so a killed run resumes after its last saved phase.
+
+This runs the phases itself rather than through the experiment harness's
+trial, which knows one source and one target: a curriculum of two to ten
+phases with one learner object is a loop here, not a harness change.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from intertask.envs.hfo import core
+from intertask.envs.hfo.env import HalfFieldOffense, summarize
+from intertask.envs.hfo.phases import PHASES
+
+_TOP_KEYS = {"curriculum", "learner", "phase", "agent", "quick"}
+_CURRICULUM_KEYS = {
+    "name", "label", "experiment", "iteration_unit", "threshold", "final_threshold", "eval_every", "eval_episodes",
+    "phase_iterations", "max_phase_iterations", "server", "y_reading", "max_cycles", "untouched_time", "base_seed",
+}
+_PHASE_KEYS = {"phase", "goalie", "reward", "observation"}
+_AGENT_KEYS = {"name", "advance", "seed"}
+
+
+@dataclass(frozen=True)
+class PhaseSpec:
+    phase: int
+    goalie: str = "none"
+    reward: str = "sparse"
+    observation: str = "full"
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    name: str
+    advance: str  # "goal_rate" or "iterations"
+    seed: int
+
+
+@dataclass(frozen=True)
+class CurriculumSpec:
+    name: str
+    phases: tuple[PhaseSpec, ...]
+    agents: tuple[AgentSpec, ...]
+    learner: dict = field(default_factory=dict)
+    label: str = ""
+    iteration_unit: str = "step"
+    threshold: float = 0.96
+    final_threshold: float = 1.0
+    eval_every: int = 10_000
+    eval_episodes: int = 100
+    phase_iterations: int = 500_000
+    max_phase_iterations: int = 3_000_000
+    server: int = 15
+    y_reading: str = "table"
+    max_cycles: int = 500
+    untouched_time: int = 0
+    base_seed: int = 0
+
+    def task_options(self) -> dict:
+        return {"server": self.server, "y_reading": self.y_reading, "max_cycles": self.max_cycles, "untouched_time": self.untouched_time}
+
+
+def _check_keys(d: dict, allowed: set, where: str, path) -> None:
+    unknown = set(d) - allowed
+    if unknown:
+        raise ValueError(f"{path}: unknown key {sorted(unknown)[0]!r} in {where} (allowed: {', '.join(sorted(allowed))})")
+
+
+def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
+    """A curriculum spec from TOML; ``quick`` applies its ``[quick]`` table (labelled QUICK)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"curriculum file {path} does not exist")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML ({exc})") from None
+    _check_keys(raw, _TOP_KEYS, "the file", path)
+    cur = dict(raw.get("curriculum", {}))
+    _check_keys(cur, _CURRICULUM_KEYS, "[curriculum]", path)
+    phases = list(raw.get("phase", []))
+    agents = list(raw.get("agent", []))
+    learner = dict(raw.get("learner", {}))
+    if quick:
+        q = dict(raw.get("quick", {}))
+        if not q:
+            raise ValueError(f"{path} has no [quick] table")
+        _check_keys(q, _CURRICULUM_KEYS | {"phases", "agents", "learner"}, "[quick]", path)
+        if "phases" in q:
+            keep = set(q.pop("phases"))
+            phases = [p for p in phases if p.get("phase") in keep]
+        if "agents" in q:
+            keep = set(q.pop("agents"))
+            agents = [a for a in agents if a.get("name") in keep]
+        learner.update(q.pop("learner", {}))
+        cur.update(q)
+        cur["label"] = "QUICK " + cur.get("label", "")
+    if not phases:
+        raise ValueError(f"{path}: a curriculum needs at least one [[phase]]")
+    ps = []
+    for p in phases:
+        _check_keys(p, _PHASE_KEYS, "[[phase]]", path)
+        if p.get("phase") not in PHASES:
+            raise ValueError(f"{path}: unknown phase {p.get('phase')!r}; seed 004 Table 2 has phases 1..10")
+        ps.append(PhaseSpec(**p))
+    ag = []
+    for a in agents:
+        _check_keys(a, _AGENT_KEYS, "[[agent]]", path)
+        if a.get("advance") not in ("goal_rate", "iterations"):
+            raise ValueError(f"{path}: agent {a.get('name')!r}: advance must be 'goal_rate' or 'iterations', got {a.get('advance')!r}")
+        ag.append(AgentSpec(a["name"], a["advance"], int(a.get("seed", len(ag)))))
+    if not ag:
+        raise ValueError(f"{path}: a curriculum needs at least one [[agent]]")
+    if cur.get("iteration_unit", "step") not in ("step", "update"):
+        raise ValueError(f"{path}: iteration_unit must be 'step' or 'update', got {cur.get('iteration_unit')!r}")
+    from intertask.learners.pddpg import PDDPGConfig
+
+    PDDPGConfig.from_dict(learner)  # unknown learner keys fail here, before any work
+    return CurriculumSpec(name=cur.pop("name", path.stem), phases=tuple(ps), agents=tuple(ag), learner=learner, **cur)
+
+
+def greedy_evaluation(learner, task: HalfFieldOffense) -> dict:
+    """One greedy episode in each of ``task``'s worlds at once (epsilon 0, the actor batched)."""
+    obs = task.reset()
+    status = task.state.status.copy()
+    kinds = np.zeros(task.n_worlds, np.int64)
+    params = np.zeros((task.n_worlds, core.N_PARAMS))
+    while (status == core.IN_GAME).any():
+        live = status == core.IN_GAME
+        k, p, _ = learner.act(obs[live], explore=False)
+        kinds[live] = k
+        params[live] = p
+        obs, _, status = task.step(kinds, params)
+    return summarize(task.state.status, task.state.ep_cycle)
+
+
+class PhaseTrainer:
+    """Trains a P-DDPG learner on one HFO task (the ``off-policy-deep`` trainer of the task family).
+
+    ``time`` is in iterations (agent actions, or updates with ``iteration_unit="update"``); ``log.scores`` are
+    the goal rates of the periodic greedy evaluations and ``log.times`` the iterations at which they ran.
+    """
+
+    def __init__(self, task: HalfFieldOffense, learner, seed: int, eval_every: int = 10_000, eval_episodes: int = 100, iteration_unit: str = "step"):
+        self.task = task
+        self.learner = learner
+        self.eval_task = HalfFieldOffense(n_worlds=eval_episodes, seed=seed + 7919, **task.options)
+        self.eval_every = int(eval_every)
+        self.iteration_unit = iteration_unit
+        self.steps = 0
+        self.updates = 0
+        self.n_episodes = 0
+        self.scores: list[float] = []
+        self.times: list[float] = []
+        self.rows: list[dict] = []
+        self._next_eval = self.eval_every
+        self.log = self  # .scores and .times, the registry's Trainer protocol
+
+    def __len__(self):
+        return len(self.scores)
+
+    @property
+    def time(self) -> float:
+        return float(self.steps if self.iteration_unit == "step" else self.updates)
+
+    def evaluate(self) -> dict:
+        res = greedy_evaluation(self.learner, self.eval_task)
+        row = {"steps": self.steps, "updates": self.updates, "episodes": self.n_episodes, **res}
+        self.rows.append(row)
+        self.scores.append(res["goal_rate"])
+        self.times.append(self.time)
+        return row
+
+    def run_episode(self) -> None:
+        """One exploring episode; its transitions go to the replay memory and earn their updates."""
+        task, L = self.task, self.learner
+        obs = task.reset()
+        S, A, R, S2, D = [], [], [], [], []
+        status = core.IN_GAME
+        while status == core.IN_GAME:
+            k, p, out = L.act(obs, explore=True)
+            obs2, r, st = task.step(k, p)
+            status = int(st[0])
+            S.append(obs[0]), A.append(out[0]), R.append(float(r[0])), S2.append(obs2[0]), D.append(status != core.IN_GAME)
+            obs = obs2
+        self.steps += len(R)
+        self.updates += L.end_episode(np.array(S), np.array(A), np.array(R, np.float32), np.array(S2), np.array(D))
+        self.n_episodes += 1
+
+    def run(self, time: float | None = None, episodes: int | None = None, stop=None) -> None:
+        """Train on for ``time`` more iterations or ``episodes`` more episodes, evaluating every ``eval_every``;
+        ``stop(row)`` after an evaluation may end the run early."""
+        t_end = None if time is None else self.time + time
+        e_end = None if episodes is None else self.n_episodes + episodes
+        while (t_end is None or self.time < t_end) and (e_end is None or self.n_episodes < e_end):
+            self.run_episode()
+            if self.time >= self._next_eval:
+                self._next_eval += self.eval_every
+                row = self.evaluate()
+                if stop is not None and stop(row):
+                    return
+
+
+def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print) -> dict:
+    """Train agent ``agent`` of ``spec`` through its phases; returns (and writes) the per-phase record."""
+    from intertask.learners.pddpg import PDDPG, PDDPGConfig
+
+    a = spec.agents[agent]
+    seed = spec.base_seed * 1000 + a.seed
+    out = Path(out_dir) / a.name if out_dir is not None else None
+    progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed, "phases": []}
+    learner = None
+    if out is not None and (out / "progress.json").is_file():
+        progress = json.loads((out / "progress.json").read_text())
+        if progress["phases"]:
+            learner = PDDPG.from_file(out / f"phase{progress['phases'][-1]['phase']}.npz")
+            log(f"{a.name}: resuming after phase {progress['phases'][-1]['phase']}")
+    cum_steps = sum(p["steps"] for p in progress["phases"])
+    cum_updates = sum(p["updates"] for p in progress["phases"])
+    done = len(progress["phases"])
+    for i, ph in enumerate(spec.phases):
+        if i < done:
+            continue
+        task = HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, n_worlds=1, seed=seed * 100 + ph.phase, **spec.task_options())
+        if learner is None:
+            learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
+        elif learner.n_features != task.n_features:
+            raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
+        tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
+        last = i == len(spec.phases) - 1
+        target = spec.final_threshold if last else spec.threshold
+        t0 = time.perf_counter()
+        if a.advance == "goal_rate":
+            tr.run(time=spec.max_phase_iterations, stop=lambda row: row["goal_rate"] >= target)
+        else:
+            tr.run(time=min(spec.phase_iterations, spec.max_phase_iterations))
+        reached = bool(tr.scores) and max(tr.scores) >= target
+        first = next((t for s_, t in zip(tr.scores, tr.times) if s_ >= target), None)
+        rec = {
+            "phase": ph.phase, "goalie": ph.goalie, "reward": ph.reward, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
+            "threshold": target, "reached": reached, "iterations_to_threshold": first, "final_goal_rate": tr.scores[-1] if tr.scores else None,
+            "cumulative_steps": cum_steps + tr.steps, "cumulative_updates": cum_updates + tr.updates, "replay_size": learner.replay.size,
+            "wall_s": round(time.perf_counter() - t0, 1),
+            "evaluations": [{**r, "cumulative_steps": cum_steps + r["steps"], "cumulative_updates": cum_updates + r["updates"]} for r in tr.rows],
+        }
+        cum_steps += tr.steps
+        cum_updates += tr.updates
+        progress["phases"].append(rec)
+        log(f"{a.name} phase {ph.phase}: {tr.steps} steps, {tr.updates} updates, goal rates {[round(s_, 2) for s_ in tr.scores]}, reached {reached}")
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            learner.save(out / f"phase{ph.phase}.npz")
+            (out / "progress.json").write_text(json.dumps(progress, indent=1))
+    return progress
+
+
+def trainer(task, learner, seed: int) -> PhaseTrainer:
+    """The task family's ``off-policy-deep`` trainer (the paper's evaluation protocol, iterations = agent actions)."""
+    return PhaseTrainer(task, learner, seed)
