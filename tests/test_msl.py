@@ -216,3 +216,22 @@ def test_the_fig48_spec_validates_with_its_two_rows():
     raw["source"] = {"task": "msl", "skill": "juggle"}
     with pytest.raises(SpecError, match="source.skill"):
         validate(raw)
+
+
+# ---------------------------------------------------------------- the command line
+def test_msl_train_writes_a_row_and_a_network_per_iteration_and_eval_reads_it(tmp_path, capsys):
+    import json
+
+    from intertask.envs.msl.cli import cycles_to_target, main
+
+    assert main(["msl", "train", "--skill", "rotate", "--iterations", "2", "--inner-loops", "1", "--seed", "3", "--out", str(tmp_path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r[1] for r in out["iterations"]] == [700, 1400]
+    assert (tmp_path / "iterations.csv").read_text().count("\n") == 3 and (tmp_path / "net_2.npz").exists()
+    assert main(["msl", "eval", "--skill", "rotate", "--controller", str(tmp_path / "net_2.npz"), "--trials", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"] == 2
+    assert cycles_to_target(np.array([1.0, 0.5, 0.05, 0.01]), 0.1) == 2
+    assert cycles_to_target(np.array([1.0, 0.05, 0.5]), 0.1) is None
+    with pytest.raises(SystemExit):
+        main(["msl", "train", "--skill", "rotate", "--iterations", "0", "--out", str(tmp_path)])
+    assert "--iterations must be >= 1, got 0" in capsys.readouterr().err
