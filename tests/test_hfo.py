@@ -1,0 +1,228 @@
+"""Half Field Offense (seed 004): the task, its faces, the built-in strikers, P-DDPG and the curriculum."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from intertask.envs.hfo import core
+from intertask.envs.hfo.env import ACTION_SET, HalfFieldOffense, evaluate_builtin
+from intertask.envs.hfo.phases import start_region
+
+TURN0 = np.zeros((1, 6))
+
+
+def _place(task, ball, ball_vel=(0.0, 0.0), striker=(10.0, 0.0)):
+    task.reset()
+    S = task.state
+    S.ball_pos[0] = ball
+    S.ball_vel[0] = ball_vel
+    S.pos[0, 0] = striker
+    S.vel[0, 0] = 0.0
+
+
+def _turn(task):
+    return int(task.step([core.TURN], TURN0)[2][0])
+
+
+# ---- the task ---------------------------------------------------------------------------
+@pytest.mark.parametrize("goalie, n", [("none", 59), ("stationary", 68)])
+def test_features_count_and_range(goalie, n):
+    task = HalfFieldOffense(phase=5, goalie=goalie, n_worlds=32, seed=3)
+    obs = task.reset()
+    assert obs.shape == (32, n) and len(task.feature_names()) == n
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        kinds = rng.choice([0, 1, 3], 32)
+        params = rng.uniform(ACTION_SET.bounds[0], ACTION_SET.bounds[1], (32, 6))
+        obs, _, status = task.step(kinds, params)
+        assert np.all(obs >= -1.0) and np.all(obs <= 1.0)
+        task.reset(status != core.IN_GAME)
+    if goalie == "stationary":
+        assert np.allclose(obs[:, 66], 0.01)  # the goalie's unum / 100
+
+
+def test_episode_ends_on_constructed_cases():
+    t = HalfFieldOffense(phase=5, goalie="none")
+    _place(t, (52.0, 1.0), (2.0, 0.0))
+    assert _turn(t) == core.GOAL and t.state.reward[0] == 5.0
+    _place(t, (52.0, 10.0), (2.0, 0.0))  # crosses the goal line outside the posts
+    assert _turn(t) == core.OUT_OF_BOUNDS and t.state.reward[0] == 0.0
+    _place(t, (0.5, 0.0), (-2.0, 0.0))
+    assert _turn(t) == core.OUT_OF_BOUNDS
+    _place(t, (20.0, 33.5), (0.0, 2.0))
+    assert _turn(t) == core.OUT_OF_BOUNDS
+    g = HalfFieldOffense(phase=5, goalie="stationary")
+    _place(g, (51.6, 0.3), (0.3, 0.0))  # reaches the goalie's kickable area: captured, no catch needed
+    assert _turn(g) == core.CAPTURED
+    short = HalfFieldOffense(phase=5, max_cycles=5)
+    short.reset()
+    assert [_turn(short) for _ in range(5)] == [core.IN_GAME] * 4 + [core.OUT_OF_TIME]
+    assert short.state.ep_cycle[0] == 5
+    untouched = HalfFieldOffense(phase=5, untouched_time=3)
+    _place(untouched, (20.0, 0.0), striker=(5.0, 0.0))
+    assert [_turn(untouched) for _ in range(4)][-1] == core.OUT_OF_TIME
+
+
+def test_start_regions_of_table2():
+    r1 = start_region(1)
+    assert r1.ball_x_lo == r1.ball_x_hi == pytest.approx(50.9) and (r1.ball_y_lo, r1.ball_y_hi) == (-13.6, 13.6)
+    assert start_region(2, "hfo_flags").ball_y_hi == pytest.approx(10.2)
+    assert start_region(5, "hfo_flags").ball_y_hi == pytest.approx(27.2)
+    with pytest.raises(ValueError, match="unknown phase 11"):
+        start_region(11)
+    t = HalfFieldOffense(phase=1, n_worlds=50, seed=1)
+    t.reset()
+    S = t.state
+    assert np.allclose(S.pos[:, 0, 0], S.ball_pos[:, 0] - 0.1) and np.all(np.abs(S.ball_pos[:, 1]) <= 13.6)
+    t3 = HalfFieldOffense(phase=3, n_worlds=50, seed=1)
+    t3.reset()
+    d = np.hypot(*(t3.state.ball_pos - t3.state.pos[:, 0]).T)
+    assert np.allclose(d, 1.085 + 0.1)
+    t5 = HalfFieldOffense(phase=5, n_worlds=200, seed=1)
+    t5.reset()
+    assert np.all((t5.state.ball_pos[:, 0] >= 0.0) & (t5.state.ball_pos[:, 0] <= 10.5))
+
+
+def test_action_set_checks():
+    assert ACTION_SET.names == ("Dash", "Turn", "Tackle", "Kick")
+    assert ACTION_SET.check((3, [0, 0, 0, 0, 50, 10]))[1].tolist() == [50, 10]
+    with pytest.raises(ValueError, match="Kick: parameter power must lie in"):
+        ACTION_SET.check((3, [0, 0, 0, 0, -5, 0]))
+    with pytest.raises(ValueError, match="vector of 6 values"):
+        ACTION_SET.check((0, [1, 2]))
+    with pytest.raises(ValueError, match="integer in"):
+        ACTION_SET.check((4, np.zeros(6)))
+    t = HalfFieldOffense(phase=1)
+    t.reset()
+    obs, _, _ = t.step([core.TACKLE], TURN0)
+    assert obs[0, -1] == -1.0  # offense cannot tackle: the last-action flag says so
+    with pytest.raises(ValueError, match="unknown goalie"):
+        HalfFieldOffense(goalie="agent3d")
+    with pytest.raises(ValueError, match="capacity must be a number in"):
+        HalfFieldOffense(goalie="stationary", capacity=1.5)
+
+
+def test_gymnasium_face():
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    import intertask.envs  # noqa: F401  (registers the id)
+
+    env = gym.make("intertask/HalfFieldOffense-v0", phase=2)
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.action_space == gym.spaces.Tuple((gym.spaces.Discrete(4), gym.spaces.Box(*ACTION_SET.bounds)))
+    obs, _ = env.reset(seed=5)
+    obs2, _ = env.reset(seed=5)
+    assert np.array_equal(obs, obs2) and obs.shape == (59,)
+    with pytest.raises(ValueError, match="Dash: parameter power"):
+        env.step((0, np.array([200, 0, 0, 0, 0, 0], np.float32)))
+
+
+def test_hand_striker_scores_far_more_than_random():
+    hand = evaluate_builtin("hand", phase=5, episodes=200, seed=2, n_worlds=8)
+    rand = evaluate_builtin("random", phase=5, episodes=200, seed=2, n_worlds=8)
+    assert hand["goal_rate"] >= 0.9 and rand["goal_rate"] <= 0.05
+    near = evaluate_builtin("random", phase=1, episodes=200, seed=2)
+    assert 0.1 < near["goal_rate"] < 0.5  # a random kick next to the goal line sometimes scores
+    assert evaluate_builtin("random", phase=2, episodes=50, seed=9) == evaluate_builtin("random", phase=2, episodes=50, seed=9)
+
+
+# ---- P-DDPG -----------------------------------------------------------------------------
+torch = pytest.importorskip("torch")
+from intertask.learners.pddpg import HFO_OUTPUT_HIGH, HFO_OUTPUT_LOW, PDDPG, PDDPGConfig, invert_gradients, rho_carry  # noqa: E402
+
+SMALL = PDDPGConfig(hidden=(32, 16), replay_capacity=2000, learning_starts=50, batch_size=8)
+
+
+def test_inverting_gradients_on_a_hand_made_case():
+    low, high = torch.tensor([0.0, 0.0, 0.0, 0.0, -180.0]), torch.tensor([100.0, 100.0, 100.0, 100.0, 180.0])
+    value = torch.tensor([50.0, 90.0, 90.0, 110.0, -180.0])
+    grad = torch.tensor([1.0, 1.0, -1.0, 1.0, -2.0])
+    out = invert_gradients(grad, value, low, high)
+    # raise 50 in [0, 100]: x0.5; raise 90: x0.1; lower 90: x0.9; raise 110 (past the bound): inverted; lower at the bound: 0
+    assert torch.allclose(out, torch.tensor([0.5, 0.1, -0.9, -0.1, 0.0]))
+    assert HFO_OUTPUT_LOW[4] == 0 and HFO_OUTPUT_HIGH[4] == 100 and HFO_OUTPUT_LOW[9] == -180
+
+
+def test_paper_defaults_and_tackle_mask():
+    c = PDDPGConfig()
+    assert (c.hidden, c.actor_lr, c.critic_lr, c.beta, c.tau, c.gamma, c.epsilon_actions) == ((1024, 512, 256, 128), 1e-5, 1e-3, 0.2, 0.001, 0.99, 10_000)
+    L = PDDPG(59, seed=0, config=SMALL)
+    out = np.zeros((2, 10), np.float32)
+    out[:, 2] = 5.0  # Tackle has the best score ...
+    out[0, 3] = 1.0
+    assert L.choose(out).tolist() == [3, 0]  # ... and is never chosen
+    with pytest.raises(ValueError, match="unknown P-DDPG options"):
+        PDDPGConfig.from_dict({"learning_rate": 1})
+
+
+def _one_episode(L, seed=0):
+    from intertask.envs.hfo.curriculum import PhaseTrainer
+
+    tr = PhaseTrainer(HalfFieldOffense(phase=1, seed=seed), L, seed, eval_every=10**9, eval_episodes=2)
+    tr.run(episodes=3)
+    return tr
+
+
+def test_save_load_round_trip_with_replay(tmp_path):
+    L = PDDPG(59, seed=4, config=SMALL)
+    _one_episode(L)
+    L.end_episode(*(np.random.default_rng(0).random((60, k)).astype(np.float32) for k in (59, 10)), np.zeros(60, np.float32),
+                  np.random.default_rng(1).random((60, 59)).astype(np.float32), np.zeros(60, bool))
+    assert L.replay.size >= 60 and L.n_updates > 0
+    M = PDDPG.from_file(L.save(tmp_path / "striker.npz"))
+    for k, v in L.replay.arrays().items():
+        assert np.array_equal(v, M.replay.arrays()[k])
+    assert (M.n_steps, M.n_updates) == (L.n_steps, L.n_updates)
+    assert L.update() == M.update()  # same minibatch, same Adam state, same result
+    obs = np.random.default_rng(2).random((4, 59)).astype(np.float32)
+    assert np.array_equal(L.actor_outputs(obs), M.actor_outputs(obs))
+    with pytest.raises(ValueError, match="holds a learner of 59 features; this task has 68"):
+        PDDPG.from_file(tmp_path / "striker.npz", n_features=68)
+
+
+def test_same_seed_same_result_and_carry():
+    a, b = PDDPG(59, seed=7, config=SMALL), PDDPG(59, seed=7, config=SMALL)
+    ta, tb = _one_episode(a), _one_episode(b)
+    assert ta.steps == tb.steps and np.array_equal(a.replay.arrays()["a"], b.replay.arrays()["a"])
+    c = PDDPG(59, seed=99, config=SMALL)
+    info = rho_carry(a, c)
+    assert info["replay_size"] == a.replay.size and c.n_steps == a.n_steps
+    obs = np.zeros((1, 59), np.float32)
+    assert np.array_equal(a.actor_outputs(obs), c.actor_outputs(obs))
+
+
+def test_curriculum_file_and_resume(tmp_path):
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = tmp_path / "c.toml"
+    body = """[curriculum]
+eval_every = 200
+eval_episodes = 3
+max_phase_iterations = 200
+[learner]
+hidden = [16]
+replay_capacity = 3000
+learning_starts = 20
+[[phase]]
+phase = 1
+[[phase]]
+phase = 2
+[[agent]]
+name = "A"
+advance = "goal_rate"
+"""
+    spec.write_text(body)
+    s = load_curriculum(spec)
+    r = run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)
+    p1, p2 = r["phases"]
+    assert p2["replay_size"] == p1["replay_size"] + p2["steps"]  # the replay memory carried into phase 2
+    assert p2["cumulative_steps"] == p1["steps"] + p2["steps"]
+    assert run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)["phases"] == r["phases"]  # resumes: nothing left
+    spec.write_text(body.replace("eval_every", "eval_evry"))
+    with pytest.raises(ValueError, match="unknown key 'eval_evry' in \\[curriculum\\]"):
+        load_curriculum(spec)
+    spec.write_text(body.replace("phase = 2", "phase = 12"))
+    with pytest.raises(ValueError, match="unknown phase 12"):
+        load_curriculum(spec)
