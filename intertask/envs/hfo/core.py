@@ -423,7 +423,7 @@ def hand_action(p, S, V, b, par):
         if keeper_y != 0.0:
             side = -1.0 if keeper_y > 0.0 else 1.0
         else:
-            side = 1.0 if by > 0.0 else -1.0  # a goalie at the centre: the corner on the ball's side
+            side = -1.0 if by > 0.0 else 1.0  # a goalie at the centre: across the goal mouth (the near post times out, see docs/hfo.md)
         ty = side * (GOAL_HALF_WIDTH - POST_MARGIN)
         if hypot(GOAL_LINE_X - bx, by) < SHOOT_RANGE:
             kind, v1, v2 = kick_to(k, V, b, 0, 1, n_players, GOAL_LINE_X + 2.0, ty, 2.5)
