@@ -199,11 +199,18 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--json", action="store_true", help="print one JSON object")
     rp.set_defaults(func=_cmd_report)
 
+    # each system's own commands, from the module that owns them
+    from intertask.envs.hfo.cli import add_hfo_parser
+    from intertask.envs.msl.cli import add_msl_parser
     from intertask.envs.sjs.cli import add_sjs_parser
+    from intertask.transfer.cli import add_mapping_parser
     from intertask.viz.cli import add_replay_parser
 
     add_replay_parser(sub)
+    add_mapping_parser(sub)
     add_sjs_parser(sub)
+    add_msl_parser(sub)
+    add_hfo_parser(sub)
     return parser
 
 
