@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from intertask.envs.msl.rotate import COST_W, Episode, RotateTask, run_pid, tanh2_cost
+from intertask.envs.msl.rotate import COST_W, RotateTask, run_pid, tanh2_cost
 from intertask.learners.nfq import NFQ, MLP, irprop_minus, qbatch_targets, qlearning_targets
 from intertask.sim.msl import MSLParams, make_world
 from intertask.sim.msl.physics import saturate
