@@ -21,7 +21,7 @@ from intertask.transfer.mapping import InterTaskMapping
 def test_keepaway_and_the_sarsa_learners_are_registered_under_one_vocabulary():
     ka = get_task("keepaway")
     assert set(ka.section) == {"keepers", "takers", "field"}
-    assert set(ka.options) == {"server", "observation", "turnover", "synch_mode"}
+    assert {"server", "observation", "turnover", "synch_mode"} <= set(ka.options)  # and the NEAT trainer's
     assert ka.metric.higher_is_better and ka.time_unit == "simulated hours"
     assert ka.mappings == ("full", "incomplete")
     for name in ("cmac", "rbf", "nn"):

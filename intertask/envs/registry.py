@@ -87,6 +87,7 @@ class TaskFamily:
     make: str | Callable
     metric: Metric
     time_unit: str = "simulated hours"
+    time_symbol: str = ""  # the unit in table headers ("h"); the time unit itself when empty
     options: dict[str, Field] = field(default_factory=dict)
     trainers: dict[str, str | Callable] = field(default_factory=dict)
     mappings: tuple[str, ...] = ()
@@ -94,6 +95,10 @@ class TaskFamily:
     objects: str | Callable | None = None
     check_pair: str | Callable | None = None
     describe: str | Callable | None = None  # describe(section, options) -> "3v2 25 m, server 9, noisy observation"
+
+    def __post_init__(self):
+        if not self.time_symbol:
+            object.__setattr__(self, "time_symbol", self.time_unit)
 
     def build(self, section: dict, options: dict | None = None, seed: int = 0):
         """A task object from a spec section and the task options (defaults filled in)."""

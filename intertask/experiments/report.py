@@ -76,7 +76,7 @@ def make_report(out_dir, write: bool = True) -> str:
         lines += [
             f"## Threshold {thr:g} {unit}",
             "",
-            "| source episodes | target time (h) | total time (h) | trials | unreached | p (target) | p (total) |",
+            f"| source episodes | target time ({task.time_symbol}) | total time ({task.time_symbol}) | trials | unreached | p (target) | p (total) |",
             "| --- | --- | --- | --- | --- | --- | --- |",
         ]
         for e in tab:

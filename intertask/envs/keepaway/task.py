@@ -3,9 +3,10 @@
 What the experiment harness needs of Keepaway (:mod:`intertask.envs.registry`):
 the spec section (``keepers``, ``takers``, ``field``), the task options read
 from a spec's ``[protocol]`` (``server``, ``observation``, ``turnover``,
-``synch_mode``), the factory, the trainer of online SMDP learners (the
-compiled loop of :mod:`.training`), the papers' hand-coded mappings between
-two sizes, the mapping objects (keepers K1..KN, takers T1..TM) and the metric
+``synch_mode``), the factory, the trainers of online SMDP learners (the
+compiled loop of :mod:`.training`) and of population learners (NEAT:
+:mod:`.generations`), the papers' hand-coded mappings between two sizes and
+seed 002's learned one (:mod:`.objects`), the mapping objects (keepers K1..KN, takers T1..TM) and the metric
 (hold time in seconds, higher is better).
 
 :func:`add_task_args` and :func:`task_kwargs` are the one set of task flags of
@@ -31,18 +32,25 @@ OPTIONS = {
     "observation": Field(str, default="noisy", choices=("noisy", "full"), help="noisy: emulated UvA world models; full: the true state"),
     "turnover": Field(int, default=4, choices=(4, 5), help="cycles a taker must have the ball: 4 since rcssserver 10.0.4, 5 before"),
     "synch_mode": Field(bool, default=False, help="the see timing of a synchronous-mode server run started by keepaway.sh"),
+    # the generational protocol of population learners (NEAT, seeds 001 / 002; read by .generations' trainer only)
+    "generation_episodes": Field(int, default=0, help="NEAT: episodes per generation; 0 = the papers' (6,000 in 3v2, 10,000 in 4v3)"),
+    "champion_episodes": Field(int, default=1000, help="NEAT: episodes of each generation champion's re-evaluation (seed 001: 1,000)"),
 }
 
 
 def make(section: dict, options: dict, seed: int):
     """An N v M Keepaway whose keepers are all driven from outside (by a learner)."""
     from intertask.envs.keepaway.env import Keepaway
+    from intertask.envs.keepaway.generations import check_protocol
 
-    return Keepaway(
+    task = Keepaway(
         section["keepers"], section["takers"], field=section.get("field", 20.0), server=options["server"],
         turnover=options["turnover"], policy="external", seed=seed, observation=options["observation"],
         synch_mode=options["synch_mode"],
     )
+    # what the population trainer reads (the Sarsa trainer has no generations)
+    task.population_protocol = check_protocol(options.get("generation_episodes", 0), options.get("champion_episodes", 1000))
+    return task
 
 
 def check_pair(source: dict, target: dict) -> str | None:
@@ -56,8 +64,14 @@ def check_pair(source: dict, target: dict) -> str | None:
 
 
 def mapping(source_task, target_task, kind: str):
-    """The papers' hand-coded mapping (``full``: chi_H) or the incomplete one (``incomplete``: chi_I)."""
+    """The papers' hand-coded mapping (``full``: chi_H), the incomplete one (``incomplete``: chi_I), or
+    seed 002's learned one (``learned``: chi_L from 1,000 source and 100 target tuples, RIPPER, the task's seed)."""
     from intertask.transfer.mapping import keepaway_mapping
+
+    if kind == "learned":
+        from intertask.envs.keepaway.objects import learn_keepaway_mapping
+
+        return learn_keepaway_mapping(source_task, target_task, seed=source_task.seed).mapping
 
     return keepaway_mapping(source_task, target_task, incomplete=kind == "incomplete")
 
@@ -85,8 +99,9 @@ KEEPAWAY = register_task(
         make="intertask.envs.keepaway.task:make",
         metric=Metric("hold time", "s", higher_is_better=True, bounds=(0.0, MAX_EPISODE_S)),
         time_unit="simulated hours",
-        trainers={"online-smdp": "intertask.envs.keepaway.training:Trainer"},
-        mappings=("full", "incomplete"),
+        time_symbol="h",
+        trainers={"online-smdp": "intertask.envs.keepaway.training:Trainer", "population": "intertask.envs.keepaway.generations:Trainer"},
+        mappings=("full", "incomplete", "learned"),
         mapping="intertask.envs.keepaway.task:mapping",
         objects="intertask.envs.keepaway.task:objects",
         check_pair="intertask.envs.keepaway.task:check_pair",
