@@ -23,7 +23,7 @@ def test_keepaway_and_the_sarsa_learners_are_registered_under_one_vocabulary():
     assert set(ka.section) == {"keepers", "takers", "field"}
     assert {"server", "observation", "turnover", "synch_mode"} <= set(ka.options)  # and the NEAT trainer's
     assert ka.metric.higher_is_better and ka.time_unit == "simulated hours"
-    assert ka.mappings == ("full", "incomplete")
+    assert ka.mappings[:2] == ("full", "incomplete")  # then the learned one
     for name in ("cmac", "rbf", "nn"):
         fam = get_learner(name)
         assert fam.kind == "online-smdp" and fam.name == name
