@@ -29,9 +29,11 @@ largest output, ties at random).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 # node activations (the functions neat-python gives these names), as the codes compiled kernels branch on
 ACT_IDENTITY = 0
@@ -194,3 +196,48 @@ class FeedForwardNetworks:
                 z = max(0.0, z)
             values[self.eval_node[q]] = z
         return values[self.n_inputs : self.n_inputs + self.n_outputs].copy()
+
+
+# ---- the compiled evaluator every task's loop calls -------------------------
+# One evaluator for every task (SJS's episode loop, Keepaway's population loop):
+# compiled inline into the caller, so a decision costs a few hundred flops and
+# no Python.  :meth:`FeedForwardNetworks.activate` is its plain-numpy reference.
+
+
+@njit(cache=True, inline="always")
+def activate(code, z):
+    """Node activation ``code`` (:data:`ACTIVATIONS`) of ``z``, as neat-python computes it."""
+    if code == ACT_SIGMOID:
+        z = max(-12.0, min(12.0, z))
+        return 1.0 / (1.0 + math.exp(-5.0 * z))
+    if code == ACT_TANH:
+        z = max(-24.0, min(24.0, z))
+        return math.tanh(2.5 * z)
+    if code == ACT_RELU:
+        return max(0.0, z)
+    return z
+
+
+@njit(cache=True, inline="always")
+def network_outputs(p, inputs, input_scale, n_outputs, eval_start, eval_node, eval_bias, eval_response, eval_activation, link_start, link_src, link_weight, values, outputs):
+    """Evaluate feed-forward network ``p`` of a flattened population on ``inputs * input_scale``.
+
+    Node ids are local to the network: inputs ``0 .. n_in - 1``, outputs
+    ``n_in .. n_in + n_out - 1``, hidden nodes after.  Nodes are evaluated in
+    the order of their entries ``eval_start[p] .. eval_start[p + 1] - 1``:
+    ``value = act(bias + response * sum(weight * value[src]))``, as
+    neat-python's ``FeedForwardNetwork`` does; a node without an entry is 0.
+    ``values`` is scratch of at least the network's node count; the outputs
+    are written to ``outputs[:n_outputs]``.
+    """
+    n_in = inputs.shape[0]
+    values[:] = 0.0
+    for i in range(n_in):
+        values[i] = inputs[i] * input_scale
+    for q in range(eval_start[p], eval_start[p + 1]):
+        s = 0.0
+        for link in range(link_start[q], link_start[q + 1]):
+            s += link_weight[link] * values[link_src[link]]
+        values[eval_node[q]] = activate(eval_activation[q], eval_bias[q] + eval_response[q] * s)
+    for o in range(n_outputs):
+        outputs[o] = values[n_in + o]

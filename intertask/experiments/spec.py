@@ -38,6 +38,7 @@ spec (seed 000)::
     trials = 30
     base_seed = 0
     chunk_hours = 0.25            # target training between threshold checks
+    cap = "target"                # what max_target_hours caps: "target" time, or "total" (source + target) time
     server = 9                    # the task's options (Keepaway): 9 | 19
     observation = "noisy"         # noisy | full
     turnover = 5                  # cycles a taker must have the ball: 5 on the papers' 9.4.5 server, 4 since 10.0.4
@@ -98,6 +99,9 @@ _PROTOCOL = {
     "trials": Field(int, required=True),
     "base_seed": Field(int, default=0),
     "chunk_hours": Field((int, float), default=0.25),
+    # what max_target_hours caps: "target" (the target training of each trial, seed 000) or "total" (source + target:
+    # seed 001 Table 2's arithmetic, where a failed trial counts the cap as its total); see trial.py
+    "cap": Field(str, default="target", choices=("target", "total")),
 }
 _QUICK = ("trials", "max_target_hours", "source_episodes", "thresholds", "window")
 
@@ -228,6 +232,11 @@ class ExperimentSpec:
     @property
     def chunk_hours(self) -> float:
         return float(self.protocol.get("chunk_hours", 0.25))
+
+    @property
+    def cap(self) -> str:
+        """What ``max_target_hours`` caps: ``"target"`` time (the default) or ``"total"`` (source + target) time."""
+        return str(self.protocol.get("cap", "target"))
 
     def __getattr__(self, name):
         # a task option read as an attribute (spec.server, spec.observation, spec.turnover)
@@ -390,9 +399,10 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     q = raw.get("quick", {})
     if not isinstance(q, dict):
         _err("quick", "must be a table")
-    _check_keys(q, _QUICK, "quick")
+    _check_keys(q, set(_QUICK) | set(family.options), "quick")  # [quick] may also change the task's options (NEAT's episodes)
+    _check_fields({k: v for k, v in q.items() if k in family.options}, {k: f for k, f in family.options.items() if k in q}, "quick")
     _check_protocol_section(q, "quick", family)
-    options = {k: v for k, v in pr.items() if k in family.options}
+    options = {k: v for k, v in {**pr, **(q if quick else {})}.items() if k in family.options}
     source_task = _check_task(raw["source"], "source", family, options)
     _check_task(raw["target"], "target", family, options)
     if family.check_pair is not None:

@@ -14,6 +14,13 @@
                                                                 -> target time per threshold
     total time = source time + target time
 
+The cap, ``max_target_hours``, applies to the target time (``cap = "target"``,
+seed 000) or to the total (``cap = "total"``, seed 001 Table 2's arithmetic):
+then the target trains for at most the cap minus the source time, and a
+threshold not reached within it counts the cap as both its target and its
+total time.  A time to threshold past the budget (a NEAT generation that
+ends beyond it) counts as not reached.
+
 The task (its factory, trainer, mapping and metric) comes from the task
 registry and the learner (its factory, rho and controls) from the learner
 registry: nothing here names a task or a learner.  The trial returns a plain
@@ -69,8 +76,10 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
     better = task_family.metric.higher_is_better
     thresholds = spec.thresholds
     reached: dict[float, float | None] = {t: None for t in thresholds}
-    while tr.time < spec.max_target_hours:
-        tr.run(time=min(spec.chunk_hours, spec.max_target_hours - tr.time))
+    cap = spec.max_target_hours
+    budget = cap - source_time if spec.cap == "total" else cap  # target time this trial may train
+    while tr.time < budget:
+        tr.run(time=min(spec.chunk_hours, budget - tr.time))
         log = tr.log
         for t in thresholds:
             if reached[t] is None:
@@ -78,7 +87,9 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         if all(v is not None for v in reached.values()):
             break
     log = tr.log
-    target_time = {str(t): (reached[t] if reached[t] is not None else spec.max_target_hours) for t in thresholds}
+    reached = {t: (v if v is not None and v <= budget else None) for t, v in reached.items()}
+    target_time = {str(t): (reached[t] if reached[t] is not None else cap) for t in thresholds}
+    failed_total = cap if spec.cap == "total" else source_time + cap
     final = metrics.moving_average(log.scores, spec.window)
     return {
         "condition": condition.key,
@@ -90,7 +101,7 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         "source_hours": round(source_time, 6),
         "target_hours": target_time,
         "reached": {str(t): reached[t] is not None for t in thresholds},
-        "total_hours": {k: round(source_time + v, 6) for k, v in target_time.items()},
+        "total_hours": {str(t): round(source_time + reached[t] if reached[t] is not None else failed_total, 6) for t in thresholds},
         "target_episodes": len(log),
         "target_sim_hours": round(tr.time, 6),
         "final_moving_average_s": round(float(final[-1]), 4) if len(log) else None,

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from intertask.networks import ACT_IDENTITY, ACT_RELU, ACT_SIGMOID, ACT_TANH, ACTIVATIONS  # noqa: F401  (ACTIVATIONS: re-exported)
+from intertask.networks import ACT_IDENTITY, ACT_RELU, ACT_SIGMOID, ACT_TANH, ACTIVATIONS, network_outputs  # noqa: F401  (ACTIVATIONS: re-exported)
 from intertask.rng import mix64, randint, uniform01
 
 # policies of the compiled episode loop
@@ -102,40 +102,7 @@ def serve_one(job, k, types_row, served_row, created, utility):
     return utility[types_row[job], k + 1 - created[job]]
 
 
-@njit(cache=True, inline="always")
-def _activate(code, z):
-    if code == ACT_SIGMOID:
-        z = max(-12.0, min(12.0, z))
-        return 1.0 / (1.0 + math.exp(-5.0 * z))
-    if code == ACT_TANH:
-        z = max(-24.0, min(24.0, z))
-        return math.tanh(2.5 * z)
-    if code == ACT_RELU:
-        return max(0.0, z)
-    return z
-
-
-@njit(cache=True, inline="always")
-def network_outputs(p, inputs, input_scale, n_outputs, eval_start, eval_node, eval_bias, eval_response, eval_activation, link_start, link_src, link_weight, values, outputs):
-    """Evaluate feed-forward network ``p`` of a flattened population on ``inputs * input_scale``.
-
-    Node ids are local to the network: inputs ``0 .. n_in - 1``, outputs
-    ``n_in .. n_in + n_out - 1``, hidden nodes after.  Nodes are evaluated in
-    the order of their entries ``eval_start[p] .. eval_start[p + 1] - 1``:
-    ``value = act(bias + response * sum(weight * value[src]))``, as
-    neat-python's ``FeedForwardNetwork`` does; a node without an entry is 0.
-    """
-    n_in = inputs.shape[0]
-    values[:] = 0.0
-    for i in range(n_in):
-        values[i] = inputs[i] * input_scale
-    for q in range(eval_start[p], eval_start[p + 1]):
-        s = 0.0
-        for link in range(link_start[q], link_start[q + 1]):
-            s += link_weight[link] * values[link_src[link]]
-        values[eval_node[q]] = _activate(eval_activation[q], eval_bias[q] + eval_response[q] * s)
-    for o in range(n_outputs):
-        outputs[o] = values[n_in + o]
+# network_outputs: the shared compiled evaluator of intertask.networks (imported above)
 
 
 @njit(cache=True, inline="always")
