@@ -13,7 +13,9 @@ types, object by object and age range by age range:
 * ``full`` (chi_H): target job type t -> source type ((t - 1) mod J) + 1, so
   2 -> 4 maps types 1 and 3 to 1, types 2 and 4 to 2 -- state counts and
   actions, the same age range;
-* ``incomplete`` (chi_I): types 1..J to themselves, the novel types unmapped.
+* ``incomplete`` (chi_I): types 1..J to themselves, the novel types unmapped;
+* ``learned`` (chi_L, seed 002 §6.2): classifiers trained on 10,000 source and
+  10,000 target tuples recorded with the task's seed (:mod:`.learned`).
 """
 
 from __future__ import annotations
@@ -72,10 +74,15 @@ def job_type_mapping(source_task, target_task, object_map: dict[int, int | None]
 
 
 def mapping(source_task, target_task, kind: str):
-    """Seed 002 §6.1's hand-coded mapping (``full``: chi_H) or the incomplete one (``incomplete``: chi_I)."""
+    """Seed 002 §6.1's hand-coded mapping (``full``: chi_H), the incomplete one (``incomplete``: chi_I), or
+    §6.2's learned one (``learned``: chi_L from 10,000 source and 10,000 target tuples, RIPPER, the task's seed)."""
     J, Jt = source_task.job_types, target_task.job_types
     if Jt < J:
         raise ValueError(f"SJS mappings go from fewer to more job types: {J} -> {Jt}")
+    if kind == "learned":
+        from intertask.envs.sjs.learned import learn_sjs_mapping
+
+        return learn_sjs_mapping(source_task, target_task, seed=source_task.seed).mapping
     incomplete = kind == "incomplete"
     objects = {t: source_job_type(t, J, incomplete) for t in range(1, Jt + 1)}
     return job_type_mapping(source_task, target_task, objects, f"sjs {J} -> {Jt} job types ({kind})")
@@ -95,7 +102,7 @@ SJS = register_task(
         metric=Metric("utility", "utility", higher_is_better=True, bounds=(-math.inf, 0.0)),
         time_unit="generations",
         trainers={"population": "intertask.envs.sjs.training:Trainer"},
-        mappings=("full", "incomplete"),
+        mappings=("full", "incomplete", "learned"),
         mapping="intertask.envs.sjs.task:mapping",
         objects="intertask.envs.sjs.task:objects",
         check_pair="intertask.envs.sjs.task:check_pair",
