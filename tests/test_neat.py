@@ -302,8 +302,9 @@ def test_the_spec_of_seed_002_validates_with_its_rows():
 
     spec = load_spec("experiments/seed002_sjs_neat.toml")
     keys = [c.key for c in spec.conditions]
-    assert keys == ["scratch", "transfer-5", "transfer-10", "transfer-5-half-links", "transfer-10-half-links", "transfer-5-rho_i", "transfer-5-rho_i-half-links"]
-    assert dict(spec.conditions[-1].transfer) == {"mapping": "incomplete", "links": "half"}
+    assert keys == ["scratch", "transfer-5", "transfer-10", "transfer-5-half-links", "transfer-10-half-links", "transfer-5-rho_i", "transfer-5-rho_i-half-links", "transfer-5-rho_l"]
+    assert dict(spec.conditions[-2].transfer) == {"mapping": "incomplete", "links": "half"}
+    assert dict(spec.conditions[-1].transfer) == {"mapping": "learned"}
     assert spec.trials == 100 and spec.max_target_hours == 100 and load_spec("experiments/seed002_sjs_neat.toml", quick=True).trials == 10
 
 
