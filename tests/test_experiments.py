@@ -88,6 +88,13 @@ def test_spec_files_in_the_repository_are_valid():
     files = sorted(root.glob("*.toml"))
     assert files, "experiments/ must hold the papers' specs"
     for f in files:
+        if "[curriculum]" in f.read_text():  # a curriculum of phases (seed 004), run by `intertask hfo curriculum`
+            from intertask.envs.hfo.curriculum import load_curriculum
+
+            assert load_curriculum(f).phases and load_curriculum(f, quick=True).phases
+            with pytest.raises(SpecError, match="is a curriculum of phases"):
+                load_spec(f)
+            continue
         spec = load_spec(f)
         assert spec.trials >= 1 and spec.conditions
         assert load_spec(f, quick=True).name.endswith("-quick")

@@ -375,6 +375,8 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     """Check every field of a parsed spec; raise :class:`SpecError` naming the first bad one."""
     if not isinstance(raw, dict):
         raise SpecError("an experiment spec must be a TOML table")
+    if "curriculum" in raw and "protocol" not in raw:
+        raise SpecError("this file is a curriculum of phases (seed 004), not a transfer experiment: run it with 'intertask hfo curriculum FILE'")
     _check_keys(raw, _TOP, "", required=("name", "source", "target", "learner", "protocol"))
     _check_type(raw["name"], str, "name")
     # the name is the default experiment directory (runs/NAME): '..' or '.' would be runs/ itself or above it
