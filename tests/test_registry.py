@@ -285,3 +285,68 @@ def test_synch_mode_with_the_full_observation_is_refused(capsys):
 
     assert main(["keepaway", "eval", "--observation", "full", "--synch-mode", "--episodes", "1"]) == 2
     assert "--synch-mode applies to the noisy observation only" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- mapping files
+def _keepaway_spec(tmp_path, transfer):
+    return {
+        "name": "mapping-file",
+        "source": {"keepers": 3, "takers": 2, "field": 25.0},
+        "target": {"keepers": 4, "takers": 3, "field": 25.0},
+        "learner": {"family": "cmac"},
+        "transfer": transfer,
+        "protocol": {"source_episodes": [0, 20], "thresholds": [4.0], "max_target_hours": 0.2, "trials": 1, "turnover": 5},
+    }
+
+
+def _write_mapping(path, mapping):
+    path.write_text(json.dumps({"format": "intertask-mapping", "version": 1, "mapping": mapping.to_dict()}))
+    return str(path)
+
+
+def test_a_mapping_file_is_accepted_by_specs_and_by_the_sarsa_rho(tmp_path):
+    from intertask.transfer import keepaway_mapping, rho_linear
+    from intertask.transfer.mapping import load_mapping
+
+    ka = get_task("keepaway")
+    s = ka.build({"keepers": 3, "takers": 2, "field": 25.0}, {}, seed=0)
+    t = ka.build({"keepers": 4, "takers": 3, "field": 25.0}, {}, seed=0)
+    built = keepaway_mapping(s, t)
+    path = _write_mapping(tmp_path / "m.json", built)
+    loaded = load_mapping(path, s, t)
+    assert loaded.chi_x == built.chi_x and loaded.chi_a == built.chi_a
+    # the Sarsa rho gives the same weights through the file as through the task's own mapping
+    src = get_learner("cmac").new(s)
+    src.weights[0][:] = np.random.default_rng(0).normal(0, 1, src.weights[0].size)
+    a, b = get_learner("cmac").new(t), get_learner("cmac").new(t)
+    rho_linear(src, a, built)
+    rho_linear(src, b, loaded)
+    assert np.array_equal(a.weights, b.weights)
+    # a spec names the file; its rows run the file's mapping, and its content is part of the spec's hash
+    spec = validate(_keepaway_spec(tmp_path, {"mapping_file": path}))
+    row = run_trial(spec, spec.conditions[1], 0)
+    assert row["transfer"] and row["source_episodes"] == 20
+    h = spec.hash()
+    inc = keepaway_mapping(s, t, incomplete=True)
+    _write_mapping(tmp_path / "m.json", inc)
+    assert validate(_keepaway_spec(tmp_path, {"mapping_file": path})).hash() != h
+
+
+@pytest.mark.parametrize(
+    "content,match",
+    [
+        (None, "does not exist"),
+        ("not json", "is not JSON"),
+        (json.dumps({"chi_x": {}}), "is not an intertask mapping"),
+        (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {"dist(K9,C)": "dist(K1,C)"}, "chi_a": {}}}), "'dist\\(K9,C\\)', which the target task does not have"),
+        (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {}, "chi_a": {"pass(K4)": "pass(K7)"}}}), "'pass\\(K7\\)', which the source task does not have"),
+    ],
+)
+def test_a_bad_mapping_file_is_one_line_naming_the_field(tmp_path, content, match):
+    path = tmp_path / "m.json"
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(SpecError, match=r"'transfer.mapping_file': .*" + match):
+        validate(_keepaway_spec(tmp_path, {"mapping_file": str(path)}))
+    with pytest.raises(SpecError, match="not both"):
+        validate(_keepaway_spec(tmp_path, {"mapping_file": str(path), "mapping": "full"}))

@@ -191,7 +191,7 @@ class ExperimentSpec:
     @property
     def transfer_options(self) -> dict:
         """What goes to the learner's rho (``nn_mode`` is the older spec key of the network's ``mode``)."""
-        opts = {k: v for k, v in self.transfer.items() if k != "mapping"}
+        opts = {k: v for k, v in self.transfer.items() if k not in ("mapping", "mapping_file")}
         if "nn_mode" in opts:
             opts["mode"] = opts.pop("nn_mode")
         return opts
@@ -276,6 +276,9 @@ class ExperimentSpec:
         eff["protocol"] = self.protocol
         eff.pop("quick", None)
         eff["_quick"] = self.quick
+        files = [s["mapping_file"] for s in [self.transfer, *self.raw.get("variant", [])] if "mapping_file" in s]
+        if files:  # only specs that use mapping files hash them, so every other spec keeps its hash
+            eff["_mapping_files"] = {f: mapping_file_digest(f) for f in files}
         return hashlib.sha256(json.dumps(eff, sort_keys=True).encode()).hexdigest()[:16]
 
     def to_json(self) -> str:
@@ -349,6 +352,29 @@ def _check_protocol_section(sec: dict, where: str, family):
                 _err(f"{where}.{k}", f"must be a positive, finite number of {family.time_unit}, got {v!r}")
 
 
+def _check_mapping_file(sec: dict, path: str, source_task, target_task) -> None:
+    """A mapping file (``intertask mapping learn --out``) must exist and fit both tasks; it replaces ``mapping``."""
+    if "mapping_file" not in sec:
+        return
+    if "mapping" in sec:
+        _err(f"{path}.mapping_file", "give a mapping kind or a mapping file, not both")
+    _check_type(sec["mapping_file"], str, f"{path}.mapping_file")
+    from intertask.transfer.mapping import load_mapping
+
+    try:
+        load_mapping(sec["mapping_file"], source_task, target_task)
+    except (ValueError, FileNotFoundError) as exc:
+        _err(f"{path}.mapping_file", str(exc))
+
+
+def mapping_file_digest(path: str) -> str:
+    """The file's content hash: a changed mapping file is a changed experiment."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    except OSError:
+        return "missing"
+
+
 def _rows(raw: dict, key: str):
     """(path, table) of each row of an array of tables such as [[control]], after checking its shape."""
     rows = raw.get(key, [])
@@ -406,7 +432,7 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     _check_protocol_section(q, "quick", family)
     options = {k: v for k, v in {**pr, **(q if quick else {})}.items() if k in family.options}
     source_task = _check_task(raw["source"], "source", family, options)
-    _check_task(raw["target"], "target", family, options)
+    target_task = _check_task(raw["target"], "target", family, options)
     if family.check_pair is not None:
         why = resolve(family.check_pair)(raw["source"], raw["target"])
         if why:
@@ -429,8 +455,9 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     tr = raw.get("transfer", {})
     if not isinstance(tr, dict):
         _err("transfer", "must be a table")
-    allowed = {"mapping", *learner.transfer_options} | ({"nn_mode"} if "mode" in learner.transfer_options else set())
+    allowed = {"mapping", "mapping_file", *learner.transfer_options} | ({"nn_mode"} if "mode" in learner.transfer_options else set())
     _check_keys(tr, allowed, "transfer")
+    _check_mapping_file(tr, "transfer", source_task, target_task)
     if "mapping" in tr and (not isinstance(tr["mapping"], str) or tr["mapping"] not in family.mappings):
         _err("transfer.mapping", f"unknown mapping {tr['mapping']!r}; allowed values: {', '.join(family.mappings)}")
     for k, v in tr.items():
@@ -459,7 +486,8 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     # the transfer variants: extra rows with their own mapping and transfer options
     names = {}
     for path, v in _rows(raw, "variant"):
-        _check_keys(v, {"name", "source_episodes", "mapping", *learner.transfer_options}, path, required=("name",))
+        _check_keys(v, {"name", "source_episodes", "mapping", "mapping_file", *learner.transfer_options}, path, required=("name",))
+        _check_mapping_file(v, path, source_task, target_task)
         _check_row_name(v, path, names, variant_key, "variant")
         if "mapping" in v and (not isinstance(v["mapping"], str) or v["mapping"] not in family.mappings):
             _err(f"{path}.mapping", f"unknown mapping {v['mapping']!r}; allowed values: {', '.join(family.mappings)}")

@@ -35,6 +35,7 @@ from intertask.envs.registry import get_task
 from intertask.experiments import metrics
 from intertask.experiments.spec import Condition, ExperimentSpec
 from intertask.learners.registry import get_learner
+from intertask.transfer.mapping import load_mapping
 
 
 def time_to_threshold(log, threshold: float, window: int = 1000, higher_is_better: bool = True) -> float | None:
@@ -67,7 +68,12 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         source_episodes = st.n_episodes
         source_time = st.time
         variant = dict(condition.transfer)  # a [[variant]] row overrides the spec's mapping and transfer options
-        mapping = task_family.build_mapping(source_task, target_task, variant.pop("mapping", spec.mapping))
+        mapping_file = variant.pop("mapping_file", None) or (None if "mapping" in variant else spec.transfer.get("mapping_file"))
+        if mapping_file is not None:  # a mapping written down, e.g. by `intertask mapping learn --out`
+            variant.pop("mapping", None)
+            mapping = load_mapping(mapping_file, source_task, target_task)
+        else:
+            mapping = task_family.build_mapping(source_task, target_task, variant.pop("mapping", spec.mapping))
         transfer_info = family.rho(source, target, mapping, **{**spec.transfer_options, **variant})
     elif condition.init != "scratch":
         family.control(condition.init, target, seed=seed, **condition.control_values)

@@ -207,3 +207,41 @@ def keepaway_mapping(source, target, incomplete: bool = False) -> InterTaskMappi
         source, target, chi_x, chi_a,
         name=f"keepaway {source.keepers}v{source.takers} -> {target.keepers}v{target.takers} ({kind})",
     )
+
+
+MAPPING_FILE_FORMAT = "intertask-mapping"  # what `intertask mapping learn --out` writes
+
+
+def mapping_from_dict(d: dict, source, target, name: str | None = None) -> InterTaskMapping:
+    """An :class:`InterTaskMapping` between two tasks from its dict (``to_dict``'s shape); names are checked against both tasks."""
+    if not isinstance(d, dict) or not isinstance(d.get("chi_x"), dict) or not isinstance(d.get("chi_a"), dict):
+        raise ValueError("a mapping is a table with chi_x and chi_a (target name -> source name or null)")
+    for part in ("chi_x", "chi_a"):
+        for k, v in d[part].items():
+            if not isinstance(k, str) or not (v is None or isinstance(v, str)):
+                raise ValueError(f"mapping {part} entries must map a name to a name or null, got {k!r}: {v!r}")
+    return InterTaskMapping.between(source, target, d["chi_x"], d["chi_a"], name=name or str(d.get("name", "mapping")))
+
+
+def load_mapping(path, source, target) -> InterTaskMapping:
+    """The mapping in a file written by ``intertask mapping learn --out`` (or by hand in its shape), for two tasks.
+
+    ValueError, naming the file, for a file that is not such a mapping or
+    that names a variable or action one of the tasks lacks.
+    """
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"mapping file {path} does not exist")
+    try:
+        d = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"mapping file {path} is not JSON ({exc})") from None
+    if not isinstance(d, dict) or d.get("format") != MAPPING_FILE_FORMAT or "mapping" not in d:
+        raise ValueError(f"mapping file {path} is not an intertask mapping (no format {MAPPING_FILE_FORMAT!r} with a mapping)")
+    try:
+        return mapping_from_dict(d["mapping"], source, target, name=f"{d['mapping'].get('name', 'mapping')} ({path.name})")
+    except ValueError as exc:
+        raise ValueError(f"mapping file {path}: {exc}") from None
