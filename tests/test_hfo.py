@@ -128,6 +128,50 @@ def test_hand_striker_scores_far_more_than_random():
     assert evaluate_builtin("random", phase=2, episodes=50, seed=9) == evaluate_builtin("random", phase=2, episodes=50, seed=9)
 
 
+
+# ---- the agent2d-like goalie and its capacity ------------------------------------------
+def test_agent2d_goalie_captures_a_ball_rolled_at_it():
+    t = HalfFieldOffense(phase=5, goalie="agent2d", seed=4)
+    _place(t, (30.0, 0.0), striker=(10.0, -20.0))
+    for _ in range(15):  # let it take up its hold point
+        _turn(t)
+    S = t.state
+    gx, gy = S.pos[0, 1]
+    assert 49.0 < gx < 51.0 and abs(gy) < 1.0  # on the ball-goal line, in front of the goal
+    S.ball_pos[0] = (gx - 12.0, gy + 0.5)
+    S.ball_vel[0] = (2.0, 0.0)
+    statuses = [_turn(t) for _ in range(12)]
+    assert core.CAPTURED in statuses and core.GOAL not in statuses
+
+
+def test_goalie_capacity_gates_its_cycles():
+    def travel(capacity):
+        t = HalfFieldOffense(phase=5, goalie="agent2d", n_worlds=8, seed=5, capacity=capacity)
+        t.reset()
+        start = t.state.pos[:, 1].copy()
+        for _ in range(60):
+            t.step(np.full(8, core.TURN), np.zeros((8, 6)))
+        return np.hypot(*(t.state.pos[:, 1] - start).T)
+
+    assert np.sum(travel(1e-4) > 0.0) <= 1  # 480 draws at p = 1e-4: it almost never acts
+    assert np.all(travel(1.0) > 1.0)
+    with pytest.raises(ValueError, match=r"capacity must be a number in \(0, 1\], got 0"):
+        HalfFieldOffense(goalie="agent2d", capacity=0)
+    with pytest.raises(ValueError, match=r"capacity must be a number in \(0, 1\], got 1.5"):
+        HalfFieldOffense(goalie="agent2d", capacity=1.5)
+    with pytest.raises(ValueError, match="a goalie capacity needs goalie='agent2d'"):
+        HalfFieldOffense(goalie="stationary", capacity=0.5)
+
+
+def test_agent2d_goalie_stops_the_hand_striker_and_replays_by_seed():
+    free = evaluate_builtin("hand", phase=5, goalie="none", episodes=100, seed=6, n_worlds=4)
+    full = evaluate_builtin("hand", phase=5, goalie="agent2d", episodes=100, seed=6, n_worlds=4)
+    assert full["goal_rate"] < free["goal_rate"] - 0.2 and full["captured"] > 0.2
+    again = evaluate_builtin("hand", phase=5, goalie="agent2d", episodes=100, seed=6, n_worlds=4)
+    assert again == full
+    weak = evaluate_builtin("hand", phase=5, goalie="agent2d", capacity=0.1, episodes=100, seed=6, n_worlds=4)
+    assert weak["goal_rate"] > full["goal_rate"]
+
 # ---- P-DDPG -----------------------------------------------------------------------------
 torch = pytest.importorskip("torch")
 from intertask.learners.pddpg import HFO_OUTPUT_HIGH, HFO_OUTPUT_LOW, PDDPG, PDDPGConfig, invert_gradients, rho_carry  # noqa: E402

@@ -3,6 +3,7 @@
 ::
 
     intertask hfo eval --striker hand --goalie none --phase 5 --episodes 1000 --json
+    intertask hfo eval --striker hand --goalie agent2d --capacity 0.25 --phase 5 --episodes 1000
     intertask hfo eval --striker runs/seed004/Agent1/phase2.npz --phase 2 --episodes 100
     intertask hfo curriculum experiments/seed004_table3.toml --quick --agent Agent1 --out runs/seed004
 
@@ -24,8 +25,10 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum}")
     ev = sub.add_parser("eval", help="play a striker (hand-coded, random or a saved P-DDPG learner) and report how episodes end")
     ev.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
-    ev.add_argument("--goalie", choices=("none", "stationary"), default="none", help="none (empty goal) or stationary at the goal's centre (default none)")
-    ev.add_argument("--capacity", type=float, default=None, help="goalie capacity p in [0, 1] (only 0 until the agent2d goalie exists)")
+    ev.add_argument("--goalie", choices=("none", "stationary", "agent2d"), default="none",
+                    help="none (empty goal), stationary at the goal's centre, or the agent2d-like goalie (default none)")
+    ev.add_argument("--capacity", type=float, default=None,
+                    help="the agent2d goalie acts in a fraction P of the cycles, 0 < P <= 1, drawn per cycle from the seed (default 1)")
     ev.add_argument("--phase", type=int, default=5, help="start positions of seed 004 Table 2's phase 1..10 (default 5)")
     ev.add_argument("--episodes", type=int_at_least("--episodes", 1), default=100, help="episodes (default 100)")
     ev.add_argument("--seed", type=int_at_least("--seed", 0), default=0, help="seed (default 0)")
@@ -55,11 +58,11 @@ def run_eval(args) -> int:
         task = HalfFieldOffense(phase=args.phase, goalie=args.goalie, n_worlds=args.episodes, seed=args.seed, **opts)
         learner = PDDPG.from_file(args.striker, n_features=task.n_features)
         res = greedy_evaluation(learner, task)
-    res = {"striker": args.striker, "goalie": args.goalie, "phase": args.phase, **res}
+    res = {"striker": args.striker, "goalie": args.goalie, "capacity": args.capacity, "phase": args.phase, **res}
     if args.json:
         print(json.dumps(res, allow_nan=False))
     else:
-        print(f"{args.striker} striker, phase {args.phase}, goalie {args.goalie}, {res['episodes']} episodes: goal rate {res['goal_rate']:.3f}, "
+        print(f"{args.striker} striker, phase {args.phase}, goalie {args.goalie}{'' if args.capacity is None else f' at capacity {args.capacity:g}'}, {res['episodes']} episodes: goal rate {res['goal_rate']:.3f}, "
               f"captured {res['captured']:.3f}, out {res['out']:.3f}, timeout {res['timeout']:.3f}, mean {res['mean_cycles']:.1f} cycles")
     return 0
 

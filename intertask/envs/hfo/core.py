@@ -12,7 +12,12 @@ One cycle of world ``b`` (:func:`step_world`):
    ``Tackle(direction)`` (offense cannot tackle in HFO: nothing happens and the
    last-action flag is -1) or ``Kick(power, direction)`` (no effect unless the
    ball is kickable);
-2. the goalie's command (the stationary goalie sends none);
+2. the goalie's command: the stationary goalie sends none; the agent2d-like
+   goalie (:mod:`.goalie`) decides on the state at the cycle's start and, at
+   capacity p < 1, acts only in the cycles an independent draw from the
+   world's seeded generator (``uniform01 < p``) lets it: otherwise it sends no
+   command (the ball still moves, collides and is captured as always).  At
+   p = 1 no draw is made.  A catch holds the ball: the trial ends as captured;
 3. every object moves, overlaps are resolved (the server's order);
 4. the referee: a **goal** when the ball's path crossed the goal line between
    the posts; **out** when the ball left x in [0, 52.5], |y| <= 34 (players may
@@ -36,10 +41,11 @@ import numpy as np
 from numba import njit
 
 from intertask._jit import kernel
+from intertask.envs.hfo.goalie import CATCH_CMD, GOALIE, goalie_command
 from intertask.envs.hfo.phases import GOAL_HALF_WIDTH, GOAL_LINE_X, HALF_WIDTH
-from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_TURN, View, ball_pred, hypot, player_model
+from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, View, ball_pred, hypot, player_model
 from intertask.players.skills import accelerate_ball_to_velocity, kick_to, move_to_pos
-from intertask.rng import randint, uniform, world_seeds
+from intertask.rng import randint, uniform, uniform01, world_seeds
 from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
 from intertask.sim.rcss.physics import collisions, dash, kick, move_objects, turn, update_stamina
 
@@ -53,8 +59,8 @@ DASH, TURN, TACKLE, KICK = 0, 1, 2, 3
 P_DASH_POWER, P_DASH_DIR, P_TURN_DIR, P_TACKLE_DIR, P_KICK_POWER, P_KICK_DIR = 0, 1, 2, 3, 4, 5
 N_PARAMS = 6
 
-GOALIE_NONE, GOALIE_STATIONARY = 0, 1
-GOALIES = {"none": GOALIE_NONE, "stationary": GOALIE_STATIONARY}
+GOALIE_NONE, GOALIE_STATIONARY, GOALIE_AGENT2D = 0, 1, 2
+GOALIES = {"none": GOALIE_NONE, "stationary": GOALIE_STATIONARY, "agent2d": GOALIE_AGENT2D}
 
 STRIKER_RANDOM, STRIKER_HAND = 0, 1
 
@@ -99,6 +105,7 @@ class HFOConfig(NamedTuple):
     untouched_time: int  # 0: off
     shaped: bool
     shaping_scale: float
+    goalie_capacity: float  # the agent2d goalie acts in this fraction of the cycles, 0 < p <= 1
 
 
 class HFOState(NamedTuple):
@@ -126,6 +133,8 @@ class HFOState(NamedTuple):
     prev_goal_dist: np.ndarray  # (B,) ball-goal distance in normalised feature units, last cycle
     reward: np.ndarray  # (B,) the reward of the last step
     obs: np.ndarray  # (B, F) the features
+    goalie_mem: np.ndarray  # (B, 3) the goalie's interception memory (UvA's statics: time, x, y)
+    info_age: np.ndarray  # (B, P) int64 zeros: the full state's ages of last-seen information
 
 
 def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
@@ -138,13 +147,19 @@ def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
         status=np.zeros(B, dtype=np.int64), ep_cycle=np.zeros(B, dtype=np.int64), last_ok=np.ones(B, dtype=np.bool_),
         untouched=np.zeros(B, dtype=np.int64), touched=np.zeros(B, dtype=np.bool_), prev_goal_dist=np.zeros(B),
         reward=np.zeros(B), obs=np.zeros((B, n_features(goalie))),
+        goalie_mem=np.full((B, 3), -1000.0), info_age=np.zeros((B, P), dtype=np.int64),
     )
 
 
 def full_state_view(S: HFOState) -> View:
     """The players' view in full-state mode: the truth, last seen now (ages 0)."""
-    z = np.zeros(S.body.shape, dtype=np.int64)
-    return View(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.pos, S.vel, S.body, z, z)
+    return View(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.pos, S.vel, S.body, S.info_age, S.info_age)
+
+
+@njit(cache=True, inline="always")
+def _state_view(S):
+    """:func:`full_state_view` inside compiled code."""
+    return View(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.pos, S.vel, S.body, S.info_age, S.info_age)
 
 
 # --------------------------------------------------------------------------- features
@@ -289,6 +304,7 @@ def reset_world(p, cfg, S, b):
         S.pos[b, 1, 0] = GOAL_LINE_X
         S.pos[b, 1, 1] = 0.0
         S.body[b, 1] = 180.0  # facing the field
+        S.goalie_mem[b, 0] = -1000.0  # no interception remembered from the last episode
     for i in range(S.pos.shape[1]):
         for a in range(2):
             S.vel[b, i, a] = 0.0
@@ -318,6 +334,12 @@ def step_world(p, cfg, S, b, kind, par):
     """
     if S.status[b] != IN_GAME:
         return S.status[b]
+    # the goalie decides on the cycle's start, as the striker does
+    g_kind = CMD_NONE
+    g1 = 0.0
+    g2 = 0.0
+    if cfg.goalie == GOALIE_AGENT2D and (cfg.goalie_capacity >= 1.0 or uniform01(S.rng, b) < cfg.goalie_capacity):
+        g_kind, g1, g2 = goalie_command(p, player_model(p), _state_view(S), b, S.cycle[b], S.goalie_mem)
     ok = True
     if kind == DASH:
         dash(p, S, b, 0, par[P_DASH_POWER], par[P_DASH_DIR])
@@ -330,12 +352,23 @@ def step_world(p, cfg, S, b, kind, par):
         if ok:
             S.touched[b] = True
     S.last_ok[b] = ok
-    # the stationary goalie sends no command
+    caught = False
+    if g_kind == CATCH_CMD:
+        caught = True  # catch_probability 1: the goalie holds the ball, which moves no more
+        for a in range(2):
+            S.ball_vel[b, a] = 0.0
+            S.ball_acc[b, a] = 0.0
+    elif g_kind == CMD_DASH:
+        dash(p, S, b, GOALIE, g1, g2)
+    elif g_kind == CMD_TURN:
+        turn(p, S, b, GOALIE, g1)
+    elif g_kind == CMD_KICK:
+        kick(p, S, b, GOALIE, g1, g2)
     bx0 = S.ball_pos[b, 0]
     by0 = S.ball_pos[b, 1]
     move_objects(p, S, b)
     collisions(p, S, b)
-    status = _referee(p, cfg, S, b, bx0, by0)
+    status = _referee(p, cfg, S, b, bx0, by0, caught)
     reward = 5.0 if status == GOAL else 0.0
     if cfg.shaped:
         d = _goal_dist_units(S.ball_pos[b, 0], S.ball_pos[b, 1])
@@ -352,9 +385,14 @@ def step_world(p, cfg, S, b, kind, par):
 
 
 @kernel
-def _referee(p, cfg, S, b, bx0, by0):
-    """HFORef::analyse after the cycle's movement: goal, out of bounds, captured, out of time, in that order."""
+def _referee(p, cfg, S, b, bx0, by0, caught):
+    """HFORef::analyse after the cycle's movement: goal, out of bounds, captured, out of time, in that order.
+
+    A ball the goalie ``caught`` this cycle is held (HFO: captured as soon as the goalie is the holder).
+    """
     S.ep_cycle[b] += 1
+    if caught:
+        return CAPTURED
     bx = S.ball_pos[b, 0]
     by = S.ball_pos[b, 1]
     kickable = p.kickable_margin + p.player_size + p.ball_size

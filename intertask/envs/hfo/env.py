@@ -1,4 +1,4 @@
-"""Half Field Offense, the native batched interface (one striker; no goalie or a stationary one).
+"""Half Field Offense, the native batched interface (one striker; no goalie, a stationary one or the agent2d-like one).
 
 ::
 
@@ -56,16 +56,17 @@ class HalfFieldOffense:
         observation: str = "full", capacity: float | None = None,
     ):
         if goalie not in core.GOALIES:
-            raise ValueError(f"unknown goalie {goalie!r}; choose one of: {', '.join(core.GOALIES)} (the agent2d goalie is not built yet)")
+            raise ValueError(f"unknown goalie {goalie!r}; choose one of: {', '.join(core.GOALIES)}")
         if reward not in REWARDS:
             raise ValueError(f"unknown reward {reward!r}; choose one of: {', '.join(REWARDS)}")
         if observation != "full":
             raise ValueError(f"observation {observation!r} is not built yet; only 'full' (HFO --fullstate)")
         if capacity is not None:
-            if isinstance(capacity, bool) or not isinstance(capacity, (int, float)) or not 0.0 <= capacity <= 1.0:
-                raise ValueError(f"capacity must be a number in [0, 1], got {capacity!r}")
-            if goalie != "stationary" or capacity != 0.0:
-                raise ValueError("a goalie capacity above 0 needs the agent2d goalie, which is not built yet")
+            # 0 would be the stationary goalie, which is its own choice (it sends no command at all)
+            if isinstance(capacity, bool) or not isinstance(capacity, (int, float, np.floating)) or not 0.0 < capacity <= 1.0:
+                raise ValueError(f"capacity must be a number in (0, 1], got {capacity!r}")
+            if goalie != "agent2d":
+                raise ValueError(f"a goalie capacity needs goalie='agent2d', got goalie={goalie!r}")
         if isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 1:
             raise ValueError(f"max_cycles must be a positive integer, got {max_cycles!r}")
         if isinstance(untouched_time, bool) or not isinstance(untouched_time, int) or untouched_time < 0:
@@ -78,12 +79,13 @@ class HalfFieldOffense:
         self.goalie = goalie
         self.options = {
             "phase": phase, "goalie": goalie, "server": self.params.version, "y_reading": y_reading, "max_cycles": max_cycles,
-            "untouched_time": untouched_time, "reward": reward, "observation": observation,
+            "untouched_time": untouched_time, "reward": reward, "observation": observation, "capacity": capacity,  # as given: None unless set
         }
         self.cfg = core.HFOConfig(
             goalie=core.GOALIES[goalie], ball_x_lo=self.region.ball_x_lo, ball_x_hi=self.region.ball_x_hi,
             ball_y_lo=self.region.ball_y_lo, ball_y_hi=self.region.ball_y_hi, striker_dist=float(self.region.striker_dist),
             max_cycles=int(max_cycles), untouched_time=int(untouched_time), shaped=reward == "shaped", shaping_scale=3.0,
+            goalie_capacity=1.0 if capacity is None else float(capacity),
         )
         self.n_worlds = int(n_worlds)
         self.seed = int(seed)
@@ -120,7 +122,7 @@ class HalfFieldOffense:
     def describe(self) -> str:
         o = self.options
         return (
-            f"HFO phase {o['phase']}, goalie {o['goalie']}, server {o['server']}, {o['observation']} state, "
+            f"HFO phase {o['phase']}, goalie {o['goalie']}{f' at capacity {self.cfg.goalie_capacity:g}' if self.goalie == 'agent2d' else ''}, server {o['server']}, {o['observation']} state, "
             f"{o['reward']} reward, y {o['y_reading']}, {o['max_cycles']} cycles"
         )
 

@@ -15,7 +15,7 @@ from intertask.envs.registry import Field, Metric, TaskFamily, register_task
 
 SECTION = {
     "phase": Field(int, required=True, help="start positions of seed 004 Table 2's phase 1..10"),
-    "goalie": Field(str, default="none", choices=("none", "stationary"), help="none (empty goal) or stationary at the goal's centre"),
+    "goalie": Field(str, default="none", choices=("none", "stationary", "agent2d"), help="none (empty goal), stationary at the goal's centre, or agent2d-like"),
     "reward": Field(str, default="sparse", choices=("sparse", "shaped"), help="sparse: 5 per goal; shaped: + 3 x the ball's approach to the goal"),
 }
 OPTIONS = {
