@@ -338,7 +338,7 @@ def test_the_task_registry_entry():
     assert task.job_types == 4 and task.curves.name == "provisional-v1" and task.seed == 3
     assert family.object_names(task) == {"job type": ("job1", "job2", "job3", "job4")}
     assert family.metric.higher_is_better and family.time_unit == "generations"
-    assert set(family.trainers) == {"population"} and family.mappings == ("full", "incomplete")
+    assert set(family.trainers) == {"population"} and family.mappings == ("full", "incomplete", "learned")
     assert family.section["job_types"].check(3, "source.job_types") is not None
     assert family.metric.check_threshold(-8150) is None and family.metric.check_threshold(10) is not None
     from intertask._lazy import resolve
@@ -361,8 +361,8 @@ def test_the_hand_coded_mappings_of_seed_002():
     # chi_I: types 1 and 2 to themselves, types 3 and 4 unmapped
     assert part.variable_index_map() == list(range(8)) + [None] * 8 and part.action_index_map() == list(range(8)) + [None] * 8
     assert not part.is_complete
-    with pytest.raises(ValueError, match="no mapping 'learned'"):
-        family.build_mapping(src, tgt, "learned")
+    with pytest.raises(ValueError, match="no mapping 'hand'"):
+        family.build_mapping(src, tgt, "hand")
     with pytest.raises(ValueError, match="same age ranges"):
         family.build_mapping(src, family.build({"job_types": 4}, {"age_ranges": 5}, 0), "full")
 
