@@ -79,3 +79,31 @@ def randint(state, b, n):
     """An integer uniform in {0, ..., n - 1} (n >= 1)."""
     k = int(uniform01(state, b) * n)
     return k if k < n else n - 1
+
+
+@njit(cache=True)
+def argmax_random_ties(values, n, state, b):
+    """Index of the largest of ``values[0:n]``; exact ties broken uniformly from stream ``b``.
+
+    No number is drawn when the maximum is unique.  Shared by the Sarsa
+    learners' greedy choice and the NEAT keepers' highest-output choice.
+    """
+    best = values[0]
+    n_ties = 1
+    for a in range(1, n):
+        if values[a] > best:
+            best = values[a]
+            n_ties = 1
+        elif values[a] == best:
+            n_ties += 1
+    if n_ties == 1:
+        for a in range(n):
+            if values[a] == best:
+                return a
+    k = randint(state, b, n_ties)
+    for a in range(n):
+        if values[a] == best:
+            if k == 0:
+                return a
+            k -= 1
+    return n - 1  # not reached

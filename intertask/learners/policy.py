@@ -14,31 +14,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from intertask.rng import randint, uniform01
-
-
-@njit(cache=True)
-def argmax_random_ties(q, n, rng, rng_i):
-    """Index of the largest of ``q[0:n]``; exact ties broken uniformly at random."""
-    best = q[0]
-    n_ties = 1
-    for a in range(1, n):
-        if q[a] > best:
-            best = q[a]
-            n_ties = 1
-        elif q[a] == best:
-            n_ties += 1
-    if n_ties == 1:
-        for a in range(n):
-            if q[a] == best:
-                return a
-    k = randint(rng, rng_i, n_ties)
-    for a in range(n):
-        if q[a] == best:
-            if k == 0:
-                return a
-            k -= 1
-    return n - 1  # not reached
+from intertask.rng import argmax_random_ties, randint, uniform01
 
 
 @njit(cache=True)

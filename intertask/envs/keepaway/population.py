@@ -41,7 +41,7 @@ from intertask.envs.keepaway import cycle
 from intertask.envs.keepaway.policies import POLICY_EXTERNAL, POLICY_HAND
 from intertask.envs.keepaway.variables import KIND_ANGLE
 from intertask.networks import FeedForwardNetworks, network_outputs
-from intertask.rng import randint, world_seeds
+from intertask.rng import argmax_random_ties, randint, world_seeds
 
 DISTANCE_UNIT = 25.0  # metres: network inputs are distances / 25 m (the papers' region side), for every task size
 ANGLE_UNIT = 180.0  # degrees: angles / 180
@@ -57,30 +57,6 @@ ERR_NONE = -1
 def input_scale(task) -> np.ndarray:
     """The fixed constant each state variable is multiplied by before it enters a network."""
     return np.array([1.0 / ANGLE_UNIT if v.kind == KIND_ANGLE else 1.0 / DISTANCE_UNIT for v in task.variables])
-
-
-@njit(cache=True, inline="always")
-def _argmax_random_ties(outputs, n, tie_rng, b):
-    """The index of the largest of ``outputs[:n]``, ties broken uniformly from world ``b``'s tie stream."""
-    best = outputs[0]
-    ties = 1
-    for a in range(1, n):
-        if outputs[a] > best:
-            best = outputs[a]
-            ties = 1
-        elif outputs[a] == best:
-            ties += 1
-    if ties == 1:
-        for a in range(n):
-            if outputs[a] == best:
-                return a
-    pick = randint(tie_rng, b, ties)
-    for a in range(n):
-        if outputs[a] == best:
-            if pick == 0:
-                return a
-            pick -= 1
-    return 0
 
 
 @njit(cache=True)
@@ -121,7 +97,7 @@ def play_networks(
                         inputs[i] = S.obs[b, i] * scale[i]
                     network_outputs(net, inputs, 1.0, N, eval_start, eval_node, eval_bias, eval_response, eval_activation,
                                     link_start, link_src, link_weight, values, outputs)
-                    action = _argmax_random_ties(outputs, N, tie_rng, b)
+                    action = argmax_random_ties(outputs, N, tie_rng, b)
                 if n_rec < rec_action.shape[0]:
                     if seen % rec_every == 0:
                         rec_world[n_rec] = b
