@@ -179,16 +179,10 @@ def run_replay(args) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m intertask.viz.cli replay ...``: the sub-command on its own, with intertask's error style."""
-    parser = argparse.ArgumentParser(prog="intertask")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_replay_parser(sub)
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"intertask: error: {exc}", file=sys.stderr)
-        return 2
+    """``python -m intertask.viz.cli replay ...``: the same as ``intertask replay ...`` (one entry point, one error handling)."""
+    from intertask.cli import main as intertask_main
+
+    return intertask_main(argv)
 
 
 if __name__ == "__main__":

@@ -122,10 +122,10 @@ def cycles_to_target(errors, delta) -> int | None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="intertask")
-    add_msl_parser(p.add_subparsers())
-    a = p.parse_args(argv)
-    return a.func(a)
+    """``python -m intertask.envs.msl.cli msl train ...``: the same as ``intertask msl train ...`` (one entry point, one error handling)."""
+    from intertask.cli import main as intertask_main
+
+    return intertask_main(argv)
 
 
 if __name__ == "__main__":

@@ -69,17 +69,10 @@ def run_plot(args) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m intertask.envs.sjs.cli sjs eval ...``: the command on its own, with the same error handling."""
-    import sys
+    """``python -m intertask.envs.sjs.cli sjs eval ...``: the same as ``intertask sjs eval ...`` (one entry point, one error handling)."""
+    from intertask.cli import main as intertask_main
 
-    parser = argparse.ArgumentParser(prog="intertask")
-    add_sjs_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"intertask: error: {exc}", file=sys.stderr)
-        return 2
+    return intertask_main(argv)
 
 
 if __name__ == "__main__":
