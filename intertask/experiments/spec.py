@@ -174,8 +174,6 @@ class ExperimentSpec:
         lr = self.raw["learner"]
         return lr["family"] if "family" in lr else lr["fa"]
 
-    fa = learner_family  # the older name of the learner family
-
     @property
     def learner_options(self) -> dict:
         return {k: v for k, v in self.raw["learner"].items() if k not in ("fa", "family")}
@@ -237,15 +235,6 @@ class ExperimentSpec:
     def cap(self) -> str:
         """What ``max_target_hours`` caps: ``"target"`` time (the default) or ``"total"`` (source + target) time."""
         return str(self.protocol.get("cap", "target"))
-
-    def __getattr__(self, name):
-        # a task option read as an attribute (spec.server, spec.observation, spec.turnover)
-        if name.startswith("_") or name == "raw":
-            raise AttributeError(name)
-        opts = self.task_options
-        if name in opts:
-            return opts[name]
-        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
     @property
     def conditions(self) -> list[Condition]:
