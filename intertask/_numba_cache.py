@@ -15,9 +15,9 @@ used under it).  ``INTERTASK_NUMBA_CACHE`` overrides the base directory.
 
 from __future__ import annotations
 
-import ast
 import hashlib
 import os
+import re
 from pathlib import Path
 
 
@@ -33,27 +33,37 @@ def _module_file(package_dir: Path, dotted: str) -> Path | None:
     return None
 
 
+# A module-level import statement: unindented ``import a.b`` or ``from x import y`` (names in
+# parentheses may span lines).  A regular expression, not ``ast``: this runs at every import of
+# intertask, and parsing the compiled modules' syntax trees took a quarter of a second.  A
+# docstring line that happens to read like an import can only add a file to the key, never drop one.
+_IMPORT = re.compile(r"^(?:from[ \t]+(\.*[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)|import[ \t]+([^\n]+))", re.M)
+
+
+def _names(text: str) -> list[str]:
+    text = re.sub(r"#[^\n]*", "", text).strip("() \t\n\\")
+    return [part.split()[0] for part in text.replace("\\\n", " ").split(",") if part.split()]
+
+
 def _imports(package_dir: Path, path: Path) -> set[Path]:
     """The package's own files that ``path`` imports at module level.
 
-    Imports inside functions (a renderer, a plot) are not followed: compiled
-    code cannot reach them.
+    Imports inside functions (a renderer, a plot) are indented and not
+    followed: compiled code cannot reach them.
     """
-    tree = ast.parse(path.read_bytes(), filename=str(path))
     rel = path.relative_to(package_dir.parent).with_suffix("")
     here = list(rel.parts[:-1])
     found = set()
-    for node in tree.body:
-        names = []
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = here[: len(here) - node.level + 1]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
-            names = [mod] + [f"{mod}.{a.name}" for a in node.names]
+    for m in _IMPORT.finditer(path.read_text(encoding="utf-8")):
+        source, what, plain = m.groups()
+        if plain is not None:
+            names = _names(plain)
+        else:
+            level = len(source) - len(source.lstrip("."))
+            mod = source.lstrip(".")
+            if level:
+                mod = ".".join(here[: len(here) - level + 1] + ([mod] if mod else []))
+            names = [mod] + [f"{mod}.{n}" for n in _names(what)]
         for name in names:
             f = _module_file(package_dir, name)
             if f is not None:
