@@ -176,9 +176,16 @@ def _ini_value(value) -> str:
     return str(value)
 
 
-def neat_config(settings: dict, n_inputs: int, n_outputs: int, pop_size: int):
-    """A ``neat.Config`` for networks of ``n_inputs`` inputs and ``n_outputs`` outputs (neat-python parses it)."""
+def neat_config(settings: dict, n_inputs: int, n_outputs: int, pop_size: int, genome_type=None):
+    """A ``neat.Config`` for networks of ``n_inputs`` inputs and ``n_outputs`` outputs (neat-python parses it).
+
+    ``genome_type``: the genome class, by default :class:`intertask.learners.neat.genome.Genome`
+    (neat-python's ``DefaultGenome`` with faster loops and the same draws); ``neat.DefaultGenome`` also works.
+    """
     import neat
+
+    if genome_type is None:
+        from intertask.learners.neat.genome import Genome as genome_type
 
     lines = [
         "[NEAT]",
@@ -188,7 +195,7 @@ def neat_config(settings: dict, n_inputs: int, n_outputs: int, pop_size: int):
         "reset_on_extinction = false",  # an extinction would silently discard a transferred population; species_elitism prevents it
         f"pop_size = {int(pop_size)}",
         "",
-        "[DefaultGenome]",
+        f"[{genome_type.__name__}]",  # neat-python reads a genome class's keys from the section of its name
         f"num_inputs = {int(n_inputs)}",
         f"num_outputs = {int(n_outputs)}",
     ]
@@ -203,7 +210,7 @@ def neat_config(settings: dict, n_inputs: int, n_outputs: int, pop_size: int):
         with os.fdopen(fd, "w") as f:
             f.write("\n".join(lines) + "\n")
         try:
-            return neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet, neat.DefaultStagnation, path)
+            return neat.Config(genome_type, neat.DefaultReproduction, neat.DefaultSpeciesSet, neat.DefaultStagnation, path)
         except (RuntimeError, NameError, ValueError) as exc:  # neat-python's own checks
             _fail(str(exc).splitlines()[0])
     finally:

@@ -95,14 +95,14 @@ class NEATPopulation:
         pop.save("pop.json"); NEATPopulation.from_file("pop.json", task=task)
     """
 
-    def __init__(self, task_name: str, variable_names, action_names, settings: dict, pop_size: int, seed: int):
+    def __init__(self, task_name: str, variable_names, action_names, settings: dict, pop_size: int, seed: int, genome_type=None):
         self.task_name = str(task_name)
         self.variable_names = tuple(variable_names)
         self.action_names = tuple(action_names)
         self.settings = settings
         self.pop_size = int(pop_size)
         self.seed = int(seed)
-        self.config = neat_settings.neat_config(settings, self.n_inputs, self.n_outputs, self.pop_size)
+        self.config = neat_settings.neat_config(settings, self.n_inputs, self.n_outputs, self.pop_size, genome_type)
         _install_fast_cycle_test()
         self._random = random.Random(self.seed)
         reporters = _Silent()
@@ -117,11 +117,12 @@ class NEATPopulation:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def build(cls, task, seed: int = 0, config=None, pop_size: int | None = None) -> NEATPopulation:
+    def build(cls, task, seed: int = 0, config=None, pop_size: int | None = None, genome_type=None) -> NEATPopulation:
         """A fresh population for ``task``: minimal genomes, inputs fully connected to outputs, random weights.
 
         ``config``: a TOML file overriding keys of ``defaults.toml``;
-        ``pop_size``: overrides the size the settings give the task's family.
+        ``pop_size``: overrides the size the settings give the task's family;
+        ``genome_type``: the genome class (default :class:`~intertask.learners.neat.genome.Genome`).
         """
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
@@ -130,7 +131,7 @@ class NEATPopulation:
         size = neat_settings.population_size(settings, name) if pop_size is None else pop_size
         if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 2:
             raise ValueError(f"pop_size must be a whole number >= 2, got {size!r}")
-        pop = cls(name, _names(task, "variable_names"), _names(task, "action_names"), settings, size, seed)
+        pop = cls(name, _names(task, "variable_names"), _names(task, "action_names"), settings, size, seed, genome_type)
         with pop.rng_scope():
             pop.population = pop.reproduction.create_new(pop.config.genome_type, pop.config.genome_config, pop.pop_size)
             pop.species.speciate(pop.config, pop.population, pop.generation)
@@ -347,6 +348,6 @@ def _genome_from_dict(d: dict, genome_config):
 
 
 def genome_config_genome_type():
-    import neat
+    from intertask.learners.neat.genome import Genome
 
-    return neat.DefaultGenome
+    return Genome
