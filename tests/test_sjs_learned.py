@@ -79,3 +79,84 @@ def test_too_few_tuples_are_refused_in_one_line(n, message):
     with pytest.raises((ValueError, LearnedMappingError), match=message) as err:
         learn_sjs_mapping(src, tgt, n, 100, classifier="tree")
     assert "\n" not in str(err.value)
+
+
+def test_mapping_learn_cli_takes_sjs_tasks_and_writes_a_loadable_file(capsys, tmp_path):
+    import json
+
+    from intertask.cli import main
+    from intertask.transfer.mapping import load_mapping
+
+    out = tmp_path / "chi_l.json"
+    rc = main(["mapping", "learn", "--source", "sjs2", "--target", "sjs4", "--source-tuples", "600", "--target-tuples", "400",
+               "--classifier", "tree", "--seed", "2", "--out", str(out), "--json"])
+    assert rc == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d["objects"]) == {"job1", "job2", "job3", "job4"} and len(d["actions"]) == 16
+    assert d["source_tuples"] == 600 and d["target_tuples"] == 400
+    saved = json.loads(out.read_text())
+    assert saved["provenance"]["utilities"] == "provisional-v1" and saved["provenance"]["seed"] == 2
+    assert "--source sjs2 --target sjs4" in saved["provenance"]["command"]
+    m = load_mapping(out, ServerJobScheduling(2), ServerJobScheduling(4))
+    assert set(m.chi_a) == set(ServerJobScheduling(4).action_names)
+    assert saved["actions"] == {a: m.chi_a[a] for a in saved["actions"]}
+    # the text form prints chi_L beside chi_H
+    assert main(["mapping", "learn", "--source", "sjs2", "--target", "sjs4", "--source-tuples", "600", "--target-tuples", "400",
+                 "--classifier", "tree", "--seed", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "chi_L, sjs2 -> sjs4, curves provisional-v1" in text and "600 source and 400 target tuples" in text
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--source", "sjs2", "--target", "4v3"], "must be the same task"),
+    (["--source", "sjs4", "--target", "sjs2"], "at least as many job types"),
+    (["--source", "sjs2", "--target", "sjs4", "--field", "20"], "--field does not apply to sjs mappings"),
+    (["--source", "3v2", "--target", "4v3", "--utilities", "provisional-v1"], "--utilities does not apply to keepaway"),
+])
+def test_mapping_learn_cli_refuses_mixed_or_misapplied_requests_in_one_line(capsys, argv, message):
+    from intertask.cli import main
+
+    assert main(["mapping", "learn", *argv]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_mapping_learn_cli_names_the_sjs_sizes_it_has(capsys):
+    from intertask.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["mapping", "learn", "--source", "sjs3", "--target", "sjs4"])
+    assert "SJS has 2 or 4 job types" in capsys.readouterr().err
+
+
+def test_the_shipped_chi_l_file_fits_the_spec_and_is_not_chi_h():
+    import json
+
+    from intertask.experiments.spec import load_spec
+    from intertask.transfer.mapping import load_mapping
+
+    path = "experiments/mappings/sjs2_sjs4_chi_L_seed0.json"
+    src, tgt = ServerJobScheduling(2), ServerJobScheduling(4)
+    m = load_mapping(path, src, tgt)
+    assert m.chi_a != get_task("sjs").build_mapping(src, tgt, "full").chi_a
+    prov = json.loads(open(path).read())["provenance"]
+    assert prov["source_tuples"] == prov["target_tuples"] == 10_000 and prov["utilities"] == "provisional-v1"
+    spec = load_spec("experiments/seed002_sjs_neat.toml")
+    assert any(dict(c.transfer).get("mapping_file") == path for c in spec.conditions)
+
+
+@pytest.mark.slow
+def test_the_shipped_chi_l_file_is_what_its_provenance_command_learns(capsys, tmp_path):
+    import json
+    import shlex
+
+    from intertask.cli import main
+
+    path = "experiments/mappings/sjs2_sjs4_chi_L_seed0.json"
+    shipped = json.loads(open(path).read())
+    argv = shlex.split(shipped["provenance"]["command"])[1:]
+    out = tmp_path / "again.json"
+    argv[argv.index("--out") + 1] = str(out)
+    assert main(argv) == 0
+    again = json.loads(out.read_text())
+    assert again["mapping"] == shipped["mapping"] and again["confusion"] == shipped["confusion"]
