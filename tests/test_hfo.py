@@ -270,3 +270,48 @@ advance = "goal_rate"
     spec.write_text(body.replace("phase = 2", "phase = 12"))
     with pytest.raises(ValueError, match="unknown phase 12"):
         load_curriculum(spec)
+
+
+def test_curriculum_phases_carry_a_goalie_capacity_and_refuse_bad_ones_at_load(tmp_path):
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = tmp_path / "c.toml"
+    body = """[curriculum]
+eval_every = 100
+eval_episodes = 2
+max_phase_iterations = 100
+[learner]
+hidden = [8]
+replay_capacity = 1000
+learning_starts = 20
+[[phase]]
+phase = 6
+goalie = "agent2d"
+capacity = 0.25
+reward = "shaped"
+[[agent]]
+name = "A"
+advance = "iterations"
+"""
+    spec.write_text(body)
+    r = run_curriculum(load_curriculum(spec), 0, tmp_path / "out", log=lambda m: None)
+    (p6,) = r["phases"]
+    assert p6["capacity"] == 0.25 and p6["goalie"] == "agent2d" and p6["reward"] == "shaped" and p6["steps"] >= 100
+    for bad, message in (("capacity = 0.25", "capacity = 1.5"), ('goalie = "agent2d"', 'goalie = "stationary"'),
+                         ('reward = "shaped"', 'reward = "dense"')):
+        spec.write_text(body.replace(bad, message))
+        with pytest.raises(ValueError, match="phase 6: (capacity must be a number in|a goalie capacity needs|unknown reward)") as err:
+            load_curriculum(spec)
+        assert "\n" not in str(err.value)
+
+
+def test_the_table4_curriculum_is_seed_004s_defended_schedule():
+    from intertask.envs.hfo.curriculum import load_curriculum
+
+    s = load_curriculum("experiments/seed004_table4.toml")
+    assert [(p.phase, p.goalie, p.capacity, p.reward) for p in s.phases] == (
+        [(k, "stationary", None, "sparse") for k in range(1, 6)]
+        + [(6, "agent2d", 0.10, "shaped"), (7, "agent2d", 0.25, "shaped"), (8, "agent2d", 0.50, "shaped"),
+           (9, "agent2d", 0.75, "shaped"), (10, "agent2d", 1.0, "shaped")])
+    assert [(a.name, a.advance) for a in s.agents] == [("Agent5", "goal_rate"), ("Agent6", "goal_rate"), ("Agent7", "iterations"), ("Agent8", "iterations")]
+    assert load_curriculum("experiments/seed004_table4.toml", quick=True).label.startswith("QUICK")

@@ -10,7 +10,10 @@ What carries over (seed 004 §3.1: "the action-value function approximation
 object** continues -- actor, critic, both targets, the Adam state, the replay
 memory and the exploration counter (so epsilon anneals once, over the first
 10,000 actions of the agent's life, "at initialization").  Only the task
-changes: start region, goalie, reward.
+changes: start region, goalie, the goalie's capacity, reward.  A ``[[phase]]``
+may set ``goalie`` (none, stationary, agent2d), ``capacity`` (the agent2d
+goalie's share of cycles, seed 004 §3.2), ``reward`` (sparse, shaped) and
+``observation``; each is checked when the file is loaded.
 
 A phase ends (:class:`PhaseTrainer`):
 
@@ -52,7 +55,7 @@ _CURRICULUM_KEYS = {
     "name", "label", "experiment", "iteration_unit", "threshold", "final_threshold", "eval_every", "eval_episodes",
     "phase_iterations", "max_phase_iterations", "server", "y_reading", "max_cycles", "untouched_time", "base_seed",
 }
-_PHASE_KEYS = {"phase", "goalie", "reward", "observation"}
+_PHASE_KEYS = {"phase", "goalie", "reward", "observation", "capacity"}
 _AGENT_KEYS = {"name", "advance", "seed"}
 
 
@@ -62,6 +65,7 @@ class PhaseSpec:
     goalie: str = "none"
     reward: str = "sparse"
     observation: str = "full"
+    capacity: float | None = None  # the agent2d goalie's share of cycles (seed 004 §3.2); None: full
 
 
 @dataclass(frozen=True)
@@ -151,7 +155,14 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
     from intertask.learners.pddpg import PDDPGConfig
 
     PDDPGConfig.from_dict(learner)  # unknown learner keys fail here, before any work
-    return CurriculumSpec(name=cur.pop("name", path.stem), phases=tuple(ps), agents=tuple(ag), learner=learner, **cur)
+    spec = CurriculumSpec(name=cur.pop("name", path.stem), phases=tuple(ps), agents=tuple(ag), learner=learner, **cur)
+    for ph in spec.phases:  # a bad goalie, reward, observation or capacity fails here, not when its phase comes
+        try:
+            HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, capacity=ph.capacity,
+                             n_worlds=1, seed=0, **spec.task_options())
+        except ValueError as exc:
+            raise ValueError(f"{path}: phase {ph.phase}: {exc}") from None
+    return spec
 
 
 def greedy_evaluation(learner, task: HalfFieldOffense) -> dict:
@@ -256,7 +267,8 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
     for i, ph in enumerate(spec.phases):
         if i < done:
             continue
-        task = HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, n_worlds=1, seed=seed * 100 + ph.phase, **spec.task_options())
+        task = HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, capacity=ph.capacity,
+                                n_worlds=1, seed=seed * 100 + ph.phase, **spec.task_options())
         if learner is None:
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif learner.n_features != task.n_features:
@@ -272,7 +284,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
         reached = bool(tr.scores) and max(tr.scores) >= target
         first = next((t for s_, t in zip(tr.scores, tr.times) if s_ >= target), None)
         rec = {
-            "phase": ph.phase, "goalie": ph.goalie, "reward": ph.reward, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
+            "phase": ph.phase, "goalie": ph.goalie, "capacity": ph.capacity, "reward": ph.reward, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
             "threshold": target, "reached": reached, "iterations_to_threshold": first, "final_goal_rate": tr.scores[-1] if tr.scores else None,
             "cumulative_steps": cum_steps + tr.steps, "cumulative_updates": cum_updates + tr.updates, "replay_size": learner.replay.size,
             "wall_s": round(time.perf_counter() - t0, 1),
