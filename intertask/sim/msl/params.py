@@ -36,6 +36,11 @@ class MSLParams:
     grab_speed: float = 0.5  # m/s, largest ball speed relative to the robot that engages: maxVelEngageBall [SRC config/cambada.conf.xml:58]
     hold_distance: float = 0.30  # m, centre to centre, where a held ball rides [FIXED: robot radius + ball radius; the front cut-out's depth is not published]
     grip_accel: float = 25.0  # m/s^2, what the grabber can pull: its 1 N force on the 0.04 kg ball [SRC sim Grabber.cc, sim.conf.yaml]
+    # ---- the skill scenarios (dribble, receive)
+    lost_after_cycles: int = 5  # a dribbled ball counts as lost after this many cycles in a row out of the grabber [seed §4.6.2]
+    slow_ball: float = 0.3  # m/s, below it receive's axis points from the ball to the robot [seed §4.7.2, printed "0.3m/s^2"]
+    pass_speed: float = 2.5  # m/s, receive's pass [FIXED, the thesis gives none]: the fastest pass the action set can still take, see below
+    receive_warmup_cycles: int = 5  # cycles the pass rolls before the episode starts [FIXED: the thesis's "some control cycles", §4.7.3]
     # ---- observation
     observation_noise: float = 0.0  # std of Gaussian noise on observed angles (rad) and speeds; 0: the thesis's noise-free mode [seed §4.3]
 
@@ -61,5 +66,13 @@ class MSLParams:
         """Ball speed factor per integration step: (1 - damping) per 0.01 s, compounded."""
         return (1.0 - self.ball_damping) ** (self.dt / 0.01)
 
+
+# Why pass_speed = 2.5 m/s.  A ball is engaged only when it moves at most grab_speed (0.5 m/s) relative
+# to the robot, and receive's fastest action backs away along the ball's path at 1 m/s, so a ball can be
+# received only if it arrives at no more than 1.5 m/s.  A free ball loses speed at the rate k = -ln(1 -
+# ball_damping) / 0.01 s = 0.2002 /s, i.e. k m/s per metre rolled (dv/ds = -k), so a pass from the middle of
+# the 4-6 m start range (5 m) arrives at 1.5 m/s when it leaves at 1.5 + 5 k = 2.50 m/s: the fastest pass
+# from there the robot can receive, and one that needs the backing-off the thesis describes (§4.7.2).  Fixed
+# before any receive result was measured, and the same in every episode.
 
 DEFAULT = MSLParams()
