@@ -60,7 +60,8 @@ class Episode:
     actions: np.ndarray
     costs: np.ndarray
     terminal: bool = False  # True when s_T is a terminal state (no bootstrap through it); rotate has none
-    errors: np.ndarray | None = None  # signed orientation error e_0 .. e_T (rad), for plots
+    errors: np.ndarray | None = None  # signed orientation error e_0 .. e_T (rad), for plots (receive: the signed lateral offset)
+    outcome: str = "time limit"  # how it ended: "time limit", or a skill's "ball lost" / "success" / "ball passed"
 
     def __len__(self) -> int:
         return int(self.actions.size)
@@ -85,6 +86,8 @@ class RotateTask:
         self.rng = np.random.default_rng(seed)
         self.world = make_world(1, self.params)
         self.cycles = 0  # robot cycles simulated so far (interaction time)
+        self.target, self.error = 0.0, 0.0  # the current target's world bearing and the signed error to it (rad)
+        self._command = np.zeros((1, 3))
 
     @property
     def state_dim(self) -> int:
@@ -101,22 +104,36 @@ class RotateTask:
             obs = obs + self.rng.normal(0.0, self.params.observation_noise, 2)
         return obs
 
+    def begin(self) -> np.ndarray:
+        """Start an episode: draw a new target bearing; the state s_0."""
+        robot = self.world.robot
+        self.target = robot[0, HEADING] + self.rng.uniform(-math.pi, math.pi)  # a new target bearing (world angle)
+        self.error = _wrap(self.target - robot[0, HEADING])
+        return self._observe(self.error, robot[0, OMEGA])
+
+    def advance(self, omega: float):
+        """One cycle under the angular speed command ``omega``: ``(s_{t+1}, cost, terminal)`` (never terminal)."""
+        robot = self.world.robot
+        self._command[0, 2] = omega
+        self.world.step(self._command)
+        self.error = _wrap(self.target - robot[0, HEADING])
+        self.cycles += 1
+        return self._observe(self.error, robot[0, OMEGA]), float(tanh2_cost(self.error)), False
+
+    def command(self, action: int) -> float:
+        """The angular speed an action index sends, by the sign symmetry: ``a * sign(e)``."""
+        return self.action_values[action, 0] * (1.0 if self.error >= 0.0 else -1.0)
+
     def episode(self, decide) -> Episode:
         """Run one episode; ``decide(state, e)`` returns ``(action index, omega command)`` each cycle."""
-        robot = self.world.robot
-        target = robot[0, HEADING] + self.rng.uniform(-math.pi, math.pi)  # a new target bearing (world angle)
         T = self.max_cycles
         states, actions, costs, errors = np.empty((T + 1, 2)), np.empty(T, dtype=np.int64), np.empty(T), np.empty(T + 1)
-        e = _wrap(target - robot[0, HEADING])
-        states[0], errors[0] = self._observe(e, robot[0, OMEGA]), e
-        command = np.zeros((1, 3))
+        states[0] = self.begin()
+        errors[0] = self.error
         for t in range(T):
-            actions[t], command[0, 2] = decide(states[t], e)
-            self.world.step(command)
-            e = _wrap(target - robot[0, HEADING])
-            states[t + 1], errors[t + 1] = self._observe(e, robot[0, OMEGA]), e
-            costs[t] = tanh2_cost(e)
-        self.cycles += T
+            actions[t], omega = decide(states[t], self.error)
+            states[t + 1], costs[t], _ = self.advance(omega)
+            errors[t + 1] = self.error
         return Episode(states, actions, costs, False, errors)
 
     def gather(self, choose, n_episodes: int | None = None) -> list[Episode]:
@@ -124,7 +141,7 @@ class RotateTask:
 
         def decide(state, e):
             a = int(choose(state))
-            return a, self.action_values[a, 0] * (1.0 if e >= 0.0 else -1.0)
+            return a, self.command(a)
 
         return [self.episode(decide) for _ in range(n_episodes or self.episodes_per_iteration)]
 

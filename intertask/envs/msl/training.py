@@ -41,6 +41,7 @@ class Trainer:
         self.task, self.learner = task, learner
         self.log = IterationLog()
         self.iterations, self.n_episodes, self.n_tuples = 0, 0, 0
+        self.last_batch: list = []  # the episodes gathered in the latest iteration (their outcomes for the CSV)
 
     @property
     def time(self) -> float:
@@ -55,6 +56,7 @@ class Trainer:
         while self.iterations < stop_iter and self.n_episodes < stop_ep:
             t0 = _time.perf_counter()
             batch = self.learner.iterate(self.task.gather)
+            self.last_batch = batch
             self.iterations += 1
             self.n_episodes += len(batch)
             self.n_tuples += sum(len(ep) for ep in batch)
