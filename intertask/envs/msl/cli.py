@@ -1,14 +1,20 @@
 """``intertask msl ...``: train a skill by NFQ, evaluate a controller (seed 003).
 
-    intertask msl train --skill rotate --rule {qbatch,qlearning} --iterations K [--inner-loops N] [--seed S] --out DIR [--json]
-    intertask msl eval  --skill rotate --controller {hand,FILE} [--trials 10] [--seed S] [--json]
+    intertask msl train --skill {rotate,dribble,receive} --rule {qbatch,qlearning} --iterations K [--inner-loops N]
+                        [--epochs E] [--seed S] --out DIR [--json]
+    intertask msl eval  --skill {rotate,dribble,receive} --controller {hand,FILE} [--trials 10] [--seed S] [--json]
 
 ``train`` writes ``DIR/iterations.csv`` (iteration, tuples, interaction
-minutes, mean cost per cycle, successes, failures) and the network after
-each iteration (``DIR/net_K.npz``), each row as soon as its iteration ends.
-``eval`` plays ``--trials`` episodes with the hand-coded stand-in or a saved
-network and reports the mean cost per cycle and the mean cycles to the
-target (the first cycle from which |e| stays below delta = 0.1 rad).
+minutes, mean cost per cycle, successes, failures of the iteration's batch)
+and the network after each iteration (``DIR/net_K.npz``), each row as soon
+as its iteration ends.  ``eval`` plays ``--trials`` episodes with the
+hand-coded stand-in or a saved network, each from a fresh start of the
+skill's start distribution (dribble's trials are not chained), and reports
+successes and failures (rotate: none; dribble: ball kept 100 cycles / ball
+lost; receive: ball received / ball passed or time out), the mean cycles to
+the target (rotate, dribble: the first cycle from which |e| stays below
+delta = 0.1 rad; receive: cycles to S+ of the successes) and the mean cost
+per cycle.
 The lead hooks :func:`add_msl_parser` into :mod:`intertask.cli`.
 """
 
@@ -45,6 +51,7 @@ def add_msl_parser(subparsers) -> argparse.ArgumentParser:
     tr.add_argument("--rule", choices=("qbatch", "qlearning"), default="qbatch")
     tr.add_argument("--iterations", type=_positive_int("--iterations"), required=True)
     tr.add_argument("--inner-loops", type=_positive_int("--inner-loops"), default=10, help="NFQ inner loops per iteration (default 10, §4.5.3)")
+    tr.add_argument("--epochs", type=_positive_int("--epochs"), default=300, help="Rprop epochs per fit (default 300, §4.5.3)")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--out", required=True)
     tr.add_argument("--json", action="store_true")
@@ -59,15 +66,25 @@ def add_msl_parser(subparsers) -> argparse.ArgumentParser:
     return msl
 
 
+def outcome_counts(skill: str, episodes) -> tuple[int | str, int | str]:
+    """(successes, failures) of a batch: rotate has neither set; dribble fails by a lost ball; receive succeeds in S+."""
+    if skill == "rotate":
+        return "", ""
+    outcomes = [ep.outcome for ep in episodes]
+    if skill == "dribble":
+        return outcomes.count("time limit"), outcomes.count("ball lost")
+    return outcomes.count("success"), len(outcomes) - outcomes.count("success")
+
+
 def cmd_train(a) -> int:
-    from intertask.envs.msl.rotate import RotateTask
+    from intertask.envs.msl.task import skill_task
     from intertask.envs.msl.training import Trainer
     from intertask.learners.nfq import NFQ
 
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    task = RotateTask(seed=a.seed)
-    learner = NFQ.build(task, seed=a.seed, rule=a.rule, inner_loops=a.inner_loops)
+    task = skill_task(a.skill, seed=a.seed)
+    learner = NFQ.build(task, seed=a.seed, rule=a.rule, inner_loops=a.inner_loops, epochs=a.epochs)
     tr = Trainer(task, learner, a.seed)
     rows = []
     with open(out / "iterations.csv", "w", newline="") as f:
@@ -75,41 +92,89 @@ def cmd_train(a) -> int:
         w.writerow(["iteration", "tuples", "interaction_min", "mean_cost_per_cycle", "successes", "failures"])
         for k in range(1, a.iterations + 1):
             tr.run(time=1)
-            row = [k, tr.log.tuples[-1], round(tr.log.interaction_min[-1], 4), round(tr.log.scores[-1], 6), "", ""]  # rotate has no success or failure set
+            row = [k, tr.log.tuples[-1], round(tr.log.interaction_min[-1], 4), round(tr.log.scores[-1], 6), *outcome_counts(a.skill, tr.last_batch)]
             w.writerow(row)
             f.flush()
             learner.save(out / f"net_{k}.npz")
             rows.append(row)
             if not a.json:
-                print(f"iteration {k}: {row[1]} tuples, {row[2]:.2f} min, mean cost per cycle {row[3]:.5f}", flush=True)
+                extra = f", {row[4]} successes, {row[5]} failures" if a.skill != "rotate" else ""
+                print(f"iteration {k}: {row[1]} tuples, {row[2]:.2f} min, mean cost per cycle {row[3]:.5f}{extra}", flush=True)
     if a.json:
         print(json.dumps({"skill": a.skill, "rule": a.rule, "iterations": rows, "out": str(out)}))
     return 0
 
 
-def cmd_eval(a) -> int:
-    from intertask.envs.msl.rotate import COST_DELTA, RotateTask, run_pid
+HAND_NAMES = {"rotate": "CAMBADA PID (stand-in)", "dribble": "turn-and-go dribble (stand-in)", "receive": "line-and-back-off receive (stand-in)"}
+
+
+def play(skill: str, controller: str, trials: int, seed: int):
+    """``trials`` test episodes of ``skill`` under the stand-in (``"hand"``) or a network file: (episodes, its name)."""
+    from intertask.envs.msl.task import skill_task
+
+    task = skill_task(skill, seed=seed)
+    if controller == "hand":
+        from intertask.envs.msl import dribble, receive, rotate
+
+        if skill == "rotate":
+            return rotate.run_pid(task, trials), HAND_NAMES[skill]
+        if skill == "dribble":
+            return dribble.run_hand(task, trials, chain=False), HAND_NAMES[skill]
+        return receive.run_hand(task, trials), HAND_NAMES[skill]
     from intertask.learners.nfq import NFQ
 
-    task = RotateTask(seed=a.seed)
-    if a.controller == "hand":
-        eps, name = run_pid(task, a.trials), "CAMBADA PID (stand-in)"
-    else:
-        try:
-            learner = NFQ.from_file(a.controller, skill=a.skill)
-        except (ValueError, FileNotFoundError) as exc:
-            raise SystemExit(f"intertask msl eval: {exc}") from None
-        learner.epsilon = 0.0
-        eps, name = task.gather(learner.act, a.trials), a.controller
-    reached = [c for c in (cycles_to_target(ep.errors, COST_DELTA) for ep in eps) if c is not None]
-    result = {"skill": a.skill, "controller": name, "trials": a.trials,
-              "mean_cost_per_cycle": round(float(np.mean(np.concatenate([e.costs for e in eps]))), 6),
-              "reached": len(reached), "mean_cycles_to_target": round(float(np.mean(reached)), 2) if reached else None}
+    learner = NFQ.from_file(controller, skill=skill)
+    learner.epsilon = 0.0
+    eps = []
+    for _ in range(trials):
+        if skill == "dribble":
+            task.needs_reset = True  # a test trial starts fresh, not chained
+        eps.extend(task.gather(learner.act, 1))
+    return eps, controller
+
+
+def summarise(skill: str, episodes, name: str) -> dict:
+    from intertask.envs.msl.rotate import COST_DELTA
+
+    result = {"skill": skill, "controller": name, "trials": len(episodes),
+              "mean_cost_per_cycle": round(float(np.mean(np.concatenate([e.costs for e in episodes]))), 6),
+              "mean_cycles": round(float(np.mean([len(e) for e in episodes])), 2)}
+    if skill == "receive":
+        done = [len(e) for e in episodes if e.outcome == "success"]
+        result |= {"successes": len(done), "failures": len(episodes) - len(done),
+                   "ball_passed": sum(e.outcome == "ball passed" for e in episodes),
+                   "time_limit": sum(e.outcome == "time limit" for e in episodes),
+                   "mean_cycles_to_success": round(float(np.mean(done)), 2) if done else None}
+        return result
+    reached = [c for c in (cycles_to_target(ep.errors, COST_DELTA) for ep in episodes) if c is not None]
+    result |= {"reached": len(reached), "mean_cycles_to_target": round(float(np.mean(reached)), 2) if reached else None}
+    if skill == "dribble":
+        lost = sum(e.outcome == "ball lost" for e in episodes)
+        result |= {"successes": len(episodes) - lost, "failures": lost, "ball_lost": lost}
+    return result
+
+
+def cmd_eval(a) -> int:
+    from intertask.envs.msl.rotate import COST_DELTA
+
+    try:
+        eps, name = play(a.skill, a.controller, a.trials, a.seed)
+    except (ValueError, FileNotFoundError) as exc:
+        raise SystemExit(f"intertask msl eval: {exc}") from None
+    result = summarise(a.skill, eps, name)
     if a.json:
         print(json.dumps(result))
+        return 0
+    line = f"{name}: mean cost per cycle {result['mean_cost_per_cycle']:.5f}, {result['mean_cycles']} cycles per episode"
+    if a.skill == "receive":
+        line += (f"; received {result['successes']}/{a.trials} (after {result['mean_cycles_to_success']} cycles on average), "
+                 f"failed {result['failures']} (ball passed {result['ball_passed']}, time limit {result['time_limit']})")
     else:
-        print(f"{name}: mean cost per cycle {result['mean_cost_per_cycle']:.5f}; within {COST_DELTA} rad to the end in "
-              f"{len(reached)}/{a.trials} episodes, after {result['mean_cycles_to_target']} cycles on average")
+        if a.skill == "dribble":
+            line += f"; kept the ball {result['successes']}/{a.trials}, lost it {result['ball_lost']}"
+        line += (f"; within {COST_DELTA} rad to the end in {result['reached']}/{a.trials} episodes, "
+                 f"after {result['mean_cycles_to_target']} cycles on average")
+    print(line)
     return 0
 
 
