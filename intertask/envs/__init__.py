@@ -57,3 +57,23 @@ def _register_hfo_gymnasium() -> None:
 
 
 _register_hfo_gymnasium()
+
+# Middle Size League skills (intertask.envs.msl, seed 003): Discrete actions, reward = -cost
+MSL_GYMNASIUM_IDS = {
+    "intertask/MSLRotate-v0": "intertask.envs.msl.gym_env:MSLRotateEnv",
+    "intertask/MSLDribble-v0": "intertask.envs.msl.gym_env:MSLDribbleEnv",
+    "intertask/MSLReceive-v0": "intertask.envs.msl.gym_env:MSLReceiveEnv",
+}
+
+
+def _register_msl_gymnasium() -> None:
+    try:
+        import gymnasium
+    except ImportError:
+        return
+    for env_id, entry_point in MSL_GYMNASIUM_IDS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry_point, nondeterministic=False)
+
+
+_register_msl_gymnasium()
