@@ -97,6 +97,7 @@ class ReceiveTask:
         self.engaged_cycles = 0
         self.axis = np.array([1.0, 0.0])  # X of the ball's frame in the world
         self.frame = np.zeros(4)  # the robot's x, y, v_x, v_y in that frame
+        self.ball_speed_x = 0.0  # the ball's velocity along X (m/s)
         self.error = 0.0  # the robot's signed Y (its sign mirrors the actions)
         self.pid = RotatePID()
         self._command = np.zeros((1, 3))
