@@ -32,6 +32,7 @@ NAMES = {  # condition key -> the paper's name for the row
     "transfer-10-half-links": "rho_H half-links, 10",
     "transfer-5-rho_i": "rho_I, 5",
     "transfer-5-rho_i-half-links": "rho_I half-links, 5",
+    "transfer-5-rho_l": "rho_L, 5",
 }
 
 
@@ -133,6 +134,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     spec, rows = load(a.run_dir)
     tabs = tables(spec, rows)
+    Path(a.out).mkdir(parents=True, exist_ok=True)
     figures(spec, tabs, Path(a.out), a.prefix + ("_quick" if spec.quick else ""))
     print(markdown(spec, tabs))
 
