@@ -249,3 +249,16 @@ def test_msl_train_and_eval_on_dribble_and_receive(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["msl", "eval", "--skill", "juggle", "--controller", "hand"])
     assert "invalid choice: 'juggle'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("skill", ["dribble", "receive"])
+def test_a_skill_spec_runs_a_trial_through_the_harness(skill):
+    from intertask.experiments.spec import load_spec, validate
+    from intertask.experiments.trial import run_trial
+
+    raw = dict(load_spec(f"experiments/seed003_skills_{skill}.toml").raw)
+    raw["learner"] = {**raw["learner"], "inner_loops": 1, "epochs": 5}  # the spec's pipeline, cut to seconds
+    spec = validate(raw, quick=True)
+    row = run_trial(spec, spec.conditions[0], 0)
+    assert row["target_episodes"] == 2 and row["target_sim_hours"] == 2.0 and len(row["curve"]) > 0
+    assert row["reached"] == {str(spec.thresholds[0]): False}  # 2 iterations cannot fill the 3-iteration window
