@@ -1,6 +1,6 @@
 """Figure 4.8 of seed 003 from an experiment directory: mean cost per cycle against NFQ iteration, per update rule.
 
-    python -m intertask.envs.msl.plot runs/seed003-rotate-nfq-quick docs/seed003_fig48_quick.png [--pid-episodes 100]
+    python -m intertask.envs.msl.plot runs/seed003-rotate-nfq docs/seed003_fig48.png [--pid-episodes 100] [--title T]
 
 Also checks the thesis's claim ("after the first 5 learning iterations, the
 average results for Q-Learning were never better than the average Q-Batch
