@@ -63,7 +63,34 @@ def add_msl_parser(subparsers) -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--json", action="store_true")
     ev.set_defaults(func=cmd_eval)
+    rp = sub.add_parser("replay", help="draw skill episodes as a PNG, a GIF and an HTML player")
+    rp.add_argument("--skill", choices=SKILLS, required=True)
+    rp.add_argument("--controller", default="hand", help="'hand' (the stand-in, default) or a network file")
+    rp.add_argument("--episodes", type=_positive_int("--episodes"), default=1)
+    rp.add_argument("--seed", type=int, default=0)
+    rp.add_argument("--out", required=True, help="directory for SKILL.png, SKILL.gif, SKILL.html")
+    rp.add_argument("--png", action="store_true", help="the last frame with its episode's paths")
+    rp.add_argument("--gif", action="store_true", help="an animated GIF in real time")
+    rp.add_argument("--html", action="store_true", help="a self-contained HTML player")
+    rp.set_defaults(func=cmd_replay)
     return msl
+
+
+def cmd_replay(a) -> int:
+    """Write the asked formats (all three when none is asked); the recording is checked before anything is written."""
+    from intertask.viz.msl import record_skill, write_skill_gif, write_skill_html, write_skill_png
+
+    out = Path(a.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {a.out} exists and is not a directory")
+    formats = [f for f in ("png", "gif", "html") if getattr(a, f)] or ["png", "gif", "html"]
+    rep = record_skill(a.skill, a.controller, a.episodes, a.seed)
+    out.mkdir(parents=True, exist_ok=True)
+    writers = {"png": write_skill_png, "gif": write_skill_gif, "html": write_skill_html}
+    for f in formats:
+        path = writers[f](rep, out / f"{a.skill}.{f}")
+        print(f"wrote {path} ({rep.n_frames} frames: {', '.join(rep.outcomes)})")
+    return 0
 
 
 def outcome_counts(skill: str, episodes) -> tuple[int | str, int | str]:

@@ -18,6 +18,7 @@ class MSLWorld:
     ball: np.ndarray
     engaged: np.ndarray
     params: MSLParams = DEFAULT
+    trace: list | None = None  # when a list, every step appends (robot, ball, engaged) copies: a replay's frames
     _kernel_args: tuple = field(default=None, repr=False)
 
     def __post_init__(self):
@@ -31,6 +32,8 @@ class MSLWorld:
         """One control cycle under ``command (B, 3)``: (v_x, v_y, omega) in each robot's frame."""
         command = np.ascontiguousarray(command, dtype=np.float64).reshape(self.n_worlds, 3)
         step_cycle(self.robot, self.ball, self.engaged, command, *self._kernel_args)
+        if self.trace is not None:
+            self.trace.append((self.robot.copy(), self.ball.copy(), self.engaged.copy()))
 
 
 def make_world(n_worlds: int = 1, params: MSLParams = DEFAULT) -> MSLWorld:
