@@ -9,10 +9,10 @@ and fitting the network with 300 Rprop epochs per inner loop.  The last
 line is the issue's measure: the 40th iteration, 300 epochs on the
 patterns of 40 iterations (rotate: 28,000 tuples + 300 hint patterns).
 
-The time of a fit depends on the network's weights as well as the pattern
-count (one measured rotate run: 8.0 s at iteration 10, 30.9 s at 30, 5.2 s
-at 40, on a loaded machine), so a fit on patterns of an untrained network
-is not representative; this times the iterations of a real run.  Not a
+It times the iterations of a real run, so that the patterns and the
+weights are those of learning: 300 epochs on the patterns an untrained
+network gathered took about ten times as long in one measurement (44 s
+against 4.1 s at 28,300 patterns, with other jobs on the machine).  Not a
 timed test: read the numbers beside the machine's load.
 """
 
