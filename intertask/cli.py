@@ -183,6 +183,9 @@ def build_parser() -> argparse.ArgumentParser:
     tk.add_argument("--json", action="store_true", help="print one JSON object")
     tk.add_argument("--progress", action="store_true", help="show a progress bar on stderr even when it is not a terminal")
     tk.set_defaults(func=_cmd_train_keepaway)
+    from intertask.envs.msl.cli import add_msl_train_args
+
+    add_msl_train_args(tr_sub.add_parser("msl", help="learn a Middle Size League skill by NFQ (the same as 'intertask msl train')"))
 
     rn = sub.add_parser("run", help="run a transfer experiment from a spec file, then report")
     rn.add_argument("spec", help="experiment spec (TOML), e.g. experiments/seed000_table2_cmac.toml")

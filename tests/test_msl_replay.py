@@ -74,3 +74,15 @@ def test_replay_cli_writes_what_it_is_asked_and_refuses_a_file_as_out(tmp_path, 
     assert main(["msl", "replay", "--skill", "rotate", "--out", str(blocker)]) != 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "exists and is not a directory" in err[0] and blocker.read_text() == "x"
+
+
+def test_train_msl_is_msl_train(tmp_path, capsys):
+    import csv
+
+    from intertask.cli import main
+
+    common = ["--skill", "rotate", "--iterations", "1", "--inner-loops", "1", "--epochs", "3", "--seed", "2", "--json"]
+    assert main(["train", "msl", *common, "--out", str(tmp_path / "a")]) == 0
+    assert main(["msl", "train", *common, "--out", str(tmp_path / "b")]) == 0
+    rows = [list(csv.reader(open(tmp_path / d / "iterations.csv"))) for d in ("a", "b")]
+    assert rows[0] == rows[1] and len(rows[0]) == 2

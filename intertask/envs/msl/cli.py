@@ -3,6 +3,10 @@
     intertask msl train --skill {rotate,dribble,receive} --rule {qbatch,qlearning} --iterations K [--inner-loops N]
                         [--epochs E] [--seed S] --out DIR [--json]
     intertask msl eval  --skill {rotate,dribble,receive} --controller {hand,FILE} [--trials 10] [--seed S] [--json]
+    intertask msl replay --skill {rotate,dribble,receive} [--controller {hand,FILE}] [--episodes 1] [--seed S] --out DIR
+                         [--png] [--gif] [--html]
+
+(``intertask train msl ...`` is the same as ``intertask msl train ...``.)
 
 ``train`` writes ``DIR/iterations.csv`` (iteration, tuples, interaction
 minutes, mean cost per cycle, successes, failures of the iteration's batch)
@@ -14,8 +18,8 @@ successes and failures (rotate: none; dribble: ball kept 100 cycles / ball
 lost; receive: ball received / ball passed or time out), the mean cycles to
 the target (rotate, dribble: the first cycle from which |e| stays below
 delta = 0.1 rad; receive: cycles to S+ of the successes) and the mean cost
-per cycle.
-The lead hooks :func:`add_msl_parser` into :mod:`intertask.cli`.
+per cycle.  ``replay`` draws the same test episodes (:mod:`intertask.viz.msl`).
+:func:`add_msl_parser` hooks these into :mod:`intertask.cli`.
 """
 
 from __future__ import annotations
@@ -43,10 +47,8 @@ def _positive_int(name):
     return parse
 
 
-def add_msl_parser(subparsers) -> argparse.ArgumentParser:
-    msl = subparsers.add_parser("msl", help="Middle Size League robot skills (seed 003)")
-    sub = msl.add_subparsers(dest="msl_command", required=True)
-    tr = sub.add_parser("train", help="learn a skill by NFQ")
+def add_msl_train_args(tr) -> None:
+    """The arguments of ``intertask msl train``, also ``intertask train msl`` (the issue's spelling)."""
     tr.add_argument("--skill", choices=SKILLS, required=True)
     tr.add_argument("--rule", choices=("qbatch", "qlearning"), default="qbatch")
     tr.add_argument("--iterations", type=_positive_int("--iterations"), required=True)
@@ -56,6 +58,12 @@ def add_msl_parser(subparsers) -> argparse.ArgumentParser:
     tr.add_argument("--out", required=True)
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(func=cmd_train)
+
+
+def add_msl_parser(subparsers) -> argparse.ArgumentParser:
+    msl = subparsers.add_parser("msl", help="Middle Size League robot skills (seed 003)")
+    sub = msl.add_subparsers(dest="msl_command", required=True)
+    add_msl_train_args(sub.add_parser("train", help="learn a skill by NFQ"))
     ev = sub.add_parser("eval", help="evaluate the hand-coded stand-in or a saved network")
     ev.add_argument("--skill", choices=SKILLS, required=True)
     ev.add_argument("--controller", required=True, help="'hand' (the stand-in) or a network file")
