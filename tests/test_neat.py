@@ -304,7 +304,7 @@ def test_the_spec_of_seed_002_validates_with_its_rows():
     keys = [c.key for c in spec.conditions]
     assert keys == ["scratch", "transfer-5", "transfer-10", "transfer-5-half-links", "transfer-10-half-links", "transfer-5-rho_i", "transfer-5-rho_i-half-links", "transfer-5-rho_l"]
     assert dict(spec.conditions[-2].transfer) == {"mapping": "incomplete", "links": "half"}
-    assert dict(spec.conditions[-1].transfer) == {"mapping": "learned"}
+    assert dict(spec.conditions[-1].transfer) == {"mapping_file": "experiments/mappings/sjs2_sjs4_chi_L_seed0.json"}  # chi_L, learned once
     assert spec.trials == 100 and spec.max_target_hours == 100 and load_spec("experiments/seed002_sjs_neat.toml", quick=True).trials == 10
 
 
