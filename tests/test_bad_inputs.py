@@ -395,10 +395,16 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _terminal_signals():
+    """Ctrl-C as a terminal delivers it: a shell that starts a job in the background (``cmd &``) leaves SIGINT
+    ignored for it, and its children inherit that; the command under test is a foreground one."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_eval_with_two_workers():
     proc = subprocess.Popen(
         [sys.executable, "-m", "intertask.cli", "keepaway", "eval", "--episodes", "1000000", "--workers", "2"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True, preexec_fn=_terminal_signals,
     )
     deadline = time.monotonic() + 60
     kids: set[int] = set()
@@ -519,7 +525,7 @@ def _start_run_with_two_workers(tmp_path):
     spec.write_text(spec.read_text().replace("trials = 1\n", "trials = 2\n").replace("thresholds = [3.5]", "thresholds = [500.0]"))
     proc = subprocess.Popen(
         [sys.executable, "-m", "intertask.cli", "run", str(spec), "--quick", "--out", str(tmp_path / "exp"), "--workers", "2"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True, preexec_fn=_terminal_signals,
     )
     deadline = time.monotonic() + 60
     kids: set[int] = set()
