@@ -56,7 +56,7 @@ import math
 
 import numpy as np
 
-from intertask.envs.msl.rotate import Episode, _wrap, tanh2_cost
+from intertask.envs.msl.rotate import Episode, SkillTask, _wrap, tanh2_cost
 from intertask.sim.msl.params import MSLParams
 from intertask.sim.msl.physics import HEADING, OMEGA, VX, VY
 from intertask.sim.msl.world import make_world
@@ -73,7 +73,7 @@ DRIBBLE_ACTIONS = np.array([
 MIRROR = np.array([1.0, 0.0, 1.0])  # the components of an action (and of the state's velocities) that sign(e) flips
 
 
-class DribbleTask:
+class DribbleTask(SkillTask):
     """The dribble skill on one robot (see the module docstring)."""
 
     name = "dribble"
@@ -98,14 +98,6 @@ class DribbleTask:
         self.out_cycles = 0  # cycles in a row the ball has been out of the grabber
         self.needs_reset = True  # the next episode starts from a reset (at first, and after a loss)
         self._command = np.zeros((1, 3))
-
-    @property
-    def state_dim(self) -> int:
-        return len(self.variable_names)
-
-    @property
-    def n_actions(self) -> int:
-        return len(self.action_values)
 
     # ---- the scenario
     def reset(self, heading: float | None = None) -> None:
@@ -156,32 +148,9 @@ class DribbleTask:
             self.needs_reset = True  # §4.6.3: the agent raises the reset signal
         return self._observe(), (1.0 if lost else float(tanh2_cost(self.error))), lost
 
-    def episode(self, decide) -> Episode:
-        """Run one episode; ``decide(state, e)`` returns ``(action index, command (3,))`` each cycle."""
-        T = self.max_cycles
-        states, actions, costs, errors = np.empty((T + 1, 5)), np.empty(T, dtype=np.int64), np.empty(T), np.empty(T + 1)
-        states[0] = self.begin()
-        errors[0] = self.error
-        terminal = False
-        n = T
-        for t in range(T):
-            actions[t], command = decide(states[t], self.error)
-            states[t + 1], costs[t], terminal = self.advance(command)
-            errors[t + 1] = self.error
-            if terminal:
-                n = t + 1
-                break
-        # a kept ball means the next episode chains on (needs_reset stays False)
-        return Episode(states[: n + 1], actions[:n], costs[:n], terminal, errors[: n + 1], "ball lost" if terminal else "time limit")
-
-    def gather(self, choose, n_episodes: int | None = None) -> list[Episode]:
-        """Episodes driven by ``choose(state) -> action index`` (a learner's policy), chained as §4.6.3 says."""
-
-        def decide(state, e):
-            a = int(choose(state))
-            return a, self.command(a)
-
-        return [self.episode(decide) for _ in range(n_episodes or self.episodes_per_iteration)]
+    def outcome(self, terminal: bool) -> str:
+        # a kept ball means the next episode chains on (needs_reset stays False; gather keeps §4.6.3's chaining)
+        return "ball lost" if terminal else "time limit"
 
 
 class DribbleHand:

@@ -60,7 +60,7 @@ import math
 
 import numpy as np
 
-from intertask.envs.msl.rotate import Episode, RotatePID, _wrap, tanh2_cost
+from intertask.envs.msl.rotate import Episode, SkillTask, RotatePID, _wrap, tanh2_cost
 from intertask.sim.msl.params import MSLParams
 from intertask.sim.msl.physics import BVX, BVY, BX, BY, HEADING, VX, VY, X, Y
 from intertask.sim.msl.world import make_world
@@ -73,7 +73,7 @@ PASS_SPREAD = 1.0  # m, §4.7.3: the pass aims at most this far from the robot
 WORK_COST = 0.01  # eq 4.4: the constant cost of a working cycle
 
 
-class ReceiveTask:
+class ReceiveTask(SkillTask):
     """The receive skill on one robot (see the module docstring)."""
 
     name = "receive"
@@ -101,14 +101,6 @@ class ReceiveTask:
         self.error = 0.0  # the robot's signed Y (its sign mirrors the actions)
         self.pid = RotatePID()
         self._command = np.zeros((1, 3))
-
-    @property
-    def state_dim(self) -> int:
-        return len(self.variable_names)
-
-    @property
-    def n_actions(self) -> int:
-        return len(self.action_values)
 
     # ---- the frame and the state
     def _update_frame(self) -> None:
@@ -186,31 +178,8 @@ class ReceiveTask:
             return self._observe(), 1.0, False
         return self._observe(), WORK_COST + float(tanh2_cost(y)) + float(tanh2_cost(vx)), False
 
-    def episode(self, decide) -> Episode:
-        """Run one episode; ``decide(state, y)`` returns ``(action index, ball-frame velocity (2,))`` each cycle."""
-        T = self.max_cycles
-        states, actions, costs, errors = np.empty((T + 1, 6)), np.empty(T, dtype=np.int64), np.empty(T), np.empty(T + 1)
-        states[0] = self.begin()
-        errors[0] = self.error
-        terminal, n = False, T
-        for t in range(T):
-            actions[t], velocity = decide(states[t], self.error)
-            states[t + 1], costs[t], terminal = self.advance(velocity)
-            errors[t + 1] = self.error
-            if terminal:
-                n = t + 1
-                break
-        outcome = "success" if terminal else ("ball passed" if self.frame[0] < PASSED_X else "time limit")
-        return Episode(states[: n + 1], actions[:n], costs[:n], terminal, errors[: n + 1], outcome)
-
-    def gather(self, choose, n_episodes: int | None = None) -> list[Episode]:
-        """Episodes driven by ``choose(state) -> action index`` (a learner's policy)."""
-
-        def decide(state, y):
-            a = int(choose(state))
-            return a, self.command(a)
-
-        return [self.episode(decide) for _ in range(n_episodes or self.episodes_per_iteration)]
+    def outcome(self, terminal: bool) -> str:
+        return "success" if terminal else ("ball passed" if self.frame[0] < PASSED_X else "time limit")
 
 
 class ReceiveHand:

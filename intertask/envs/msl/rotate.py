@@ -67,7 +67,58 @@ class Episode:
         return int(self.actions.size)
 
 
-class RotateTask:
+class SkillTask:
+    """What the three skills share: the sizes, the episode loop and the gathering protocol.
+
+    A skill defines ``begin() -> s_0``, ``advance(command) -> (s_{t+1}, cost, terminal)``,
+    ``command(action) -> command`` (its sign symmetry), ``error`` (the signed error its
+    state mirrors by), ``max_cycles``, ``episodes_per_iteration`` and :meth:`outcome`.
+    """
+
+    variable_names: tuple = ()
+    action_values: np.ndarray
+    max_cycles: int
+    episodes_per_iteration: int
+
+    @property
+    def state_dim(self) -> int:
+        return len(self.variable_names)
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.action_values)
+
+    def outcome(self, terminal: bool) -> str:
+        """How an episode ended (rotate: always by its time limit)."""
+        return "time limit"
+
+    def episode(self, decide) -> Episode:
+        """Run one episode; ``decide(state, error)`` returns ``(action index, command)`` each cycle."""
+        T = self.max_cycles
+        states, actions, costs, errors = np.empty((T + 1, self.state_dim)), np.empty(T, dtype=np.int64), np.empty(T), np.empty(T + 1)
+        states[0] = self.begin()
+        errors[0] = self.error
+        terminal, n = False, T
+        for t in range(T):
+            actions[t], command = decide(states[t], self.error)
+            states[t + 1], costs[t], terminal = self.advance(command)
+            errors[t + 1] = self.error
+            if terminal:
+                n = t + 1
+                break
+        return Episode(states[: n + 1], actions[:n], costs[:n], terminal, errors[: n + 1], self.outcome(terminal))
+
+    def gather(self, choose, n_episodes: int | None = None) -> list[Episode]:
+        """Episodes driven by ``choose(state) -> action index`` (a learner's policy), by the skill's own protocol."""
+
+        def decide(state, error):
+            a = int(choose(state))
+            return a, self.command(a)
+
+        return [self.episode(decide) for _ in range(n_episodes or self.episodes_per_iteration)]
+
+
+class RotateTask(SkillTask):
     """The rotate skill on one robot (see the module docstring)."""
 
     name = "rotate"
@@ -88,14 +139,6 @@ class RotateTask:
         self.cycles = 0  # robot cycles simulated so far (interaction time)
         self.target, self.error = 0.0, 0.0  # the current target's world bearing and the signed error to it (rad)
         self._command = np.zeros((1, 3))
-
-    @property
-    def state_dim(self) -> int:
-        return len(self.variable_names)
-
-    @property
-    def n_actions(self) -> int:
-        return len(self.action_values)
 
     def _observe(self, e: float, omega: float) -> np.ndarray:
         sign = 1.0 if e >= 0.0 else -1.0
@@ -123,28 +166,6 @@ class RotateTask:
     def command(self, action: int) -> float:
         """The angular speed an action index sends, by the sign symmetry: ``a * sign(e)``."""
         return self.action_values[action, 0] * (1.0 if self.error >= 0.0 else -1.0)
-
-    def episode(self, decide) -> Episode:
-        """Run one episode; ``decide(state, e)`` returns ``(action index, omega command)`` each cycle."""
-        T = self.max_cycles
-        states, actions, costs, errors = np.empty((T + 1, 2)), np.empty(T, dtype=np.int64), np.empty(T), np.empty(T + 1)
-        states[0] = self.begin()
-        errors[0] = self.error
-        for t in range(T):
-            actions[t], omega = decide(states[t], self.error)
-            states[t + 1], costs[t], _ = self.advance(omega)
-            errors[t + 1] = self.error
-        return Episode(states, actions, costs, False, errors)
-
-    def gather(self, choose, n_episodes: int | None = None) -> list[Episode]:
-        """Episodes driven by ``choose(state) -> action index`` (a learner's policy)."""
-
-        def decide(state, e):
-            a = int(choose(state))
-            return a, self.command(a)
-
-        return [self.episode(decide) for _ in range(n_episodes or self.episodes_per_iteration)]
-
 
 def _wrap(a: float) -> float:
     return math.pi - (math.pi - a) % (2.0 * math.pi)
