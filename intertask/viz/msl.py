@@ -68,48 +68,35 @@ class SkillReplay:
                 "target": [None if math.isnan(t) else round(float(t), 4) for t in self.target], "outcomes": list(self.outcomes)}
 
 
-def _hand_decide(skill: str):
-    from intertask.envs.msl import dribble, receive, rotate
-
-    return {"rotate": rotate.RotatePID, "dribble": dribble.DribbleHand, "receive": receive.ReceiveHand}[skill]()
-
-
 def record_skill(skill: str, controller: str = "hand", episodes: int = 1, seed: int = 0) -> SkillReplay:
     """``episodes`` test episodes of ``skill`` under the stand-in (``"hand"``) or a saved network, every cycle a frame.
 
-    The episodes are those of ``intertask msl eval`` with the same seed (dribble's start fresh, not chained).
+    The episodes are those of ``intertask msl eval`` with the same seed (:func:`intertask.envs.msl.cli.play`).
     """
+    from intertask.envs.msl.cli import play
     from intertask.envs.msl.task import skill_task
 
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes must be a whole number >= 1, got {episodes!r}")
     task = skill_task(skill, seed=seed)
-    learner = None
-    if controller != "hand":
-        from intertask.learners.nfq import NFQ
-
-        learner = NFQ.from_file(controller, skill=skill)  # one-line ValueError for another skill's network or a bad file
-        learner.epsilon = 0.0
     robot, ball, engaged, episode, target, outcomes = [], [], [], [], [], []
-    for k in range(int(episodes)):
-        task.world.trace = []
-        if skill == "dribble":
-            task.needs_reset = True
-        if learner is None:
-            ep = task.episode(_hand_decide(skill))
-        else:
-            (ep,) = task.gather(learner.act, 1)
-        frames = task.world.trace
-        task.world.trace = None
+
+    def take_frames(ep):
+        """The frames the world traced during the episode that just ended, with its target."""
         aim = float(task.target) if skill in ("rotate", "dribble") else math.nan
-        for r, b, e in frames:
+        for r, b, e in task.world.trace:
             robot.append(r[0])
             ball.append(b[0])
             engaged.append(int(e[0]))
-            episode.append(k)
+            episode.append(len(outcomes))
             target.append(aim)
+        task.world.trace.clear()
         outcomes.append(ep.outcome)
-    return SkillReplay(skill, "stand-in" if controller == "hand" else Path(controller).name, int(seed), np.array(robot),
+
+    task.world.trace = []
+    _, name = play(skill, controller, int(episodes), seed, task=task, after_each=take_frames)  # one-line ValueError for a bad network file
+    task.world.trace = None
+    return SkillReplay(skill, "stand-in" if controller == "hand" else Path(name).name, int(seed), np.array(robot),
                        np.array(ball), np.array(engaged), np.array(episode), np.array(target), outcomes,
                        task.params.cycle_s, task.params.hold_distance - task.params.ball_radius, task.params.ball_radius)
 

@@ -143,29 +143,40 @@ def cmd_train(a) -> int:
 HAND_NAMES = {"rotate": "CAMBADA PID (stand-in)", "dribble": "turn-and-go dribble (stand-in)", "receive": "line-and-back-off receive (stand-in)"}
 
 
-def play(skill: str, controller: str, trials: int, seed: int):
-    """``trials`` test episodes of ``skill`` under the stand-in (``"hand"``) or a network file: (episodes, its name)."""
+def play(skill: str, controller: str, trials: int, seed: int, task=None, after_each=None):
+    """``trials`` test episodes of ``skill`` under the stand-in (``"hand"``) or a network file: (episodes, its name).
+
+    Each trial starts fresh (dribble's are not chained).  ``task`` plays them in a task already built (one
+    from ``skill_task(skill, seed)`` by default); ``after_each(episode)`` is called after every episode
+    (the replay reads the world's trace there).
+    """
     from intertask.envs.msl.task import skill_task
 
-    task = skill_task(skill, seed=seed)
+    task = skill_task(skill, seed=seed) if task is None else task
     if controller == "hand":
         from intertask.envs.msl import dribble, receive, rotate
 
         if skill == "rotate":
-            return rotate.run_pid(task, trials), HAND_NAMES[skill]
-        if skill == "dribble":
-            return dribble.run_hand(task, trials, chain=False), HAND_NAMES[skill]
-        return receive.run_hand(task, trials), HAND_NAMES[skill]
-    from intertask.learners.nfq import NFQ
+            one = lambda: task.episode(rotate.RotatePID())  # noqa: E731 - its derivative memory reset at each new target
+        else:
+            hand = dribble.DribbleHand() if skill == "dribble" else receive.ReceiveHand()
+            one = lambda: task.episode(hand)  # noqa: E731
+        name = HAND_NAMES[skill]
+    else:
+        from intertask.learners.nfq import NFQ
 
-    learner = NFQ.from_file(controller, skill=skill)
-    learner.epsilon = 0.0
+        learner = NFQ.from_file(controller, skill=skill)
+        learner.epsilon = 0.0
+        one = lambda: task.gather(learner.act, 1)[0]  # noqa: E731
+        name = controller
     eps = []
     for _ in range(trials):
         if skill == "dribble":
             task.needs_reset = True  # a test trial starts fresh, not chained
-        eps.extend(task.gather(learner.act, 1))
-    return eps, controller
+        eps.append(one())
+        if after_each is not None:
+            after_each(eps[-1])
+    return eps, name
 
 
 def summarise(skill: str, episodes, name: str) -> dict:
