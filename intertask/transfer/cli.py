@@ -169,10 +169,9 @@ def _task_name(parsed) -> str:
     return f"sjs{size}" if kind == "sjs" else f"{size[0]}v{size[1]}"
 
 
-def provenance(args, target) -> dict:
+def provenance(args, target, learned) -> dict:
     """What a mapping file was learned from, and the command that learns it again."""
     kind = args.source[0]
-    n_source, n_target = DEFAULT_TUPLES[kind]
     words = ["intertask", "mapping", "learn", "--source", _task_name(args.source), "--target", _task_name(args.target)]
     for flag, value in (("--field", args.field), ("--server", args.server), ("--observation", args.observation),
                         ("--utilities", args.utilities), ("--source-tuples", args.source_tuples),
@@ -181,8 +180,7 @@ def provenance(args, target) -> dict:
             words += [flag, str(value)]
     words += ["--classifier", args.classifier, "--seed", str(args.seed)]
     out = {"task": kind, "source": _task_name(args.source), "target": _task_name(args.target), "seed": args.seed,
-           "source_tuples": n_source if args.source_tuples is None else args.source_tuples,
-           "target_tuples": n_target if args.target_tuples is None else args.target_tuples,
+           "source_tuples": learned.source_tuples, "target_tuples": learned.target_tuples,
            "command": " ".join(words + ["--out", str(args.out)])}
     if kind == "sjs":
         out["utilities"] = target.curves.name
@@ -193,7 +191,7 @@ def _cmd_mapping_learn(args) -> int:
     source, target, learned = learn(args)
     payload = learned.to_dict()
     if args.out is not None:
-        Path(args.out).write_text(json.dumps({"format": "intertask-mapping", "version": 1, "provenance": provenance(args, target), **payload},
+        Path(args.out).write_text(json.dumps({"format": "intertask-mapping", "version": 1, "provenance": provenance(args, target, learned), **payload},
                                              indent=2) + "\n")
     if args.json:
         print(json.dumps({"objects": payload["objects"], "actions": payload["actions"], "confusion": payload["confusion"],
