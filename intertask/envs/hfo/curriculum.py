@@ -105,6 +105,12 @@ def _check_keys(d: dict, allowed: set, where: str, path) -> None:
         raise ValueError(f"{path}: unknown key {sorted(unknown)[0]!r} in {where} (allowed: {', '.join(sorted(allowed))})")
 
 
+def phase_task(spec: CurriculumSpec, ph: PhaseSpec, seed: int) -> HalfFieldOffense:
+    """The one-world task of a phase: its start region, goalie, capacity, reward and observation, the spec's options."""
+    return HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, capacity=ph.capacity,
+                            n_worlds=1, seed=seed, **spec.task_options())
+
+
 def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
     """A curriculum spec from TOML; ``quick`` applies its ``[quick]`` table (labelled QUICK)."""
     path = Path(path)
@@ -158,8 +164,7 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
     spec = CurriculumSpec(name=cur.pop("name", path.stem), phases=tuple(ps), agents=tuple(ag), learner=learner, **cur)
     for ph in spec.phases:  # a bad goalie, reward, observation or capacity fails here, not when its phase comes
         try:
-            HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, capacity=ph.capacity,
-                             n_worlds=1, seed=0, **spec.task_options())
+            phase_task(spec, ph, seed=0)
         except ValueError as exc:
             raise ValueError(f"{path}: phase {ph.phase}: {exc}") from None
     return spec
@@ -267,8 +272,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
     for i, ph in enumerate(spec.phases):
         if i < done:
             continue
-        task = HalfFieldOffense(phase=ph.phase, goalie=ph.goalie, reward=ph.reward, observation=ph.observation, capacity=ph.capacity,
-                                n_worlds=1, seed=seed * 100 + ph.phase, **spec.task_options())
+        task = phase_task(spec, ph, seed * 100 + ph.phase)
         if learner is None:
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif learner.n_features != task.n_features:
