@@ -20,12 +20,12 @@ from __future__ import annotations
 
 from intertask.envs.registry import Field, Metric, TaskFamily, register_task
 
-SKILLS = ("rotate", "dribble", "receive")
 SKILL_CLASSES = {
     "rotate": "intertask.envs.msl.rotate:RotateTask",
     "dribble": "intertask.envs.msl.dribble:DribbleTask",
     "receive": "intertask.envs.msl.receive:ReceiveTask",
 }
+SKILLS = tuple(SKILL_CLASSES)  # ("rotate", "dribble", "receive")
 SECTION = {"skill": Field(str, required=True, choices=SKILLS, help="the skill: rotate (seed 003 §4.5), dribble (§4.6), receive (§4.7)")}
 OPTIONS = {"observation_noise": Field((int, float), default=0.0, help="std of Gaussian observation noise (rad, rad/s); 0: the thesis's noise-free simulator")}
 
