@@ -520,8 +520,9 @@ def test_train_too_short_for_one_episode_is_one_line(tmp_path, capsys):
 
 
 def _start_run_with_two_workers(tmp_path):
-    # trials long enough to be interrupted: 4 of them, each a few seconds
-    spec = _spec_with(tmp_path, "max_target_hours = 0.04", "max_target_hours = 0.5")
+    # trials long enough to be interrupted: 4 of them, each several seconds even with the compiled code cached
+    # (at 0.5 h, all 4 could finish within the test's 2 s wait on an idle machine)
+    spec = _spec_with(tmp_path, "max_target_hours = 0.04", "max_target_hours = 3.0")
     spec.write_text(spec.read_text().replace("trials = 1\n", "trials = 2\n").replace("thresholds = [3.5]", "thresholds = [500.0]"))
     proc = subprocess.Popen(
         [sys.executable, "-m", "intertask.cli", "run", str(spec), "--quick", "--out", str(tmp_path / "exp"), "--workers", "2"],
