@@ -34,6 +34,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 
 TERMINATE_GRACE_S = 2.0  # after SIGTERM, a worker still alive this long later gets SIGKILL
+MANAGER_JOIN_S = 5.0  # the pool's manager thread ends within this once its workers are dead
 
 
 def usable_cores() -> int:
@@ -106,7 +107,13 @@ def _terminate(executor: ProcessPoolExecutor) -> None:
         if p.is_alive():
             p.kill()
             p.join(1.0)
+    manager = getattr(executor, "_executor_manager_thread", None)
     executor.shutdown(wait=False, cancel_futures=True)
+    # The manager thread sees the dead workers and closes its wake-up pipe.  Wait for it: at exit
+    # concurrent.futures writes to that pipe without the lock, and a close racing that write printed
+    # "OSError: Bad file descriptor" after a Ctrl-C (CPython 3.11).
+    if manager is not None:
+        manager.join(MANAGER_JOIN_S)
 
 
 def imap(fn: Callable, jobs: Iterable[tuple], workers: int, ordered: bool = True) -> Iterator:
