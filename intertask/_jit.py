@@ -28,3 +28,21 @@ from numba import njit
 def kernel(fn):
     """Compile ``fn`` as a cached nopython function without array reference counting."""
     return njit(cache=True, _nrt=False)(fn)
+
+
+def inlined(fn):
+    """Compile ``fn`` into each caller (numba's ``inline="always"``): for per-cycle functions that take a state.
+
+    numba passes a namedtuple argument field by field, and an array as its
+    whole descriptor (data pointer, shape, strides and more), so one call
+    that hands over the Keepaway state (61 arrays), the server parameters
+    and the task's settings stores some 700 machine words on the stack and
+    the callee reads them back.  Measured on a 3v2 cycle (perf, with the
+    samples placed on the instructions of numba's own assembly), that
+    copying was a third of the time.  Compiled into its caller, such a
+    function costs nothing to call; the code it runs is the same, so no
+    result changes (``benchmarks/fingerprint.py``).  Like a helper that
+    builds a view, it is compiled in its caller's setting (no reference
+    counting in a kernel).
+    """
+    return njit(cache=True, inline="always")(fn)

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from intertask._jit import kernel
+from intertask._jit import inlined, kernel
 from intertask.envs.keepaway.beliefs import hear_pass, new_picture
 from intertask.envs.keepaway.decisions import apply_keeper_action, ball_action_command, decide_after_think, keeper_think, takers_think
 from intertask.envs.keepaway.referee import ENDED_LIMIT, ENDED_OUT, ENDED_TAKEN, referee, reset_all
@@ -65,7 +65,7 @@ def make_state(p: ServerParams, cfg: KeepawayConfig, n_worlds: int, seed: int, p
     return S
 
 
-@kernel
+@inlined
 def _begin_cycle(p, cfg, S, b):
     P = cfg.n_keepers + cfg.n_takers
     if cfg.noisy:
@@ -114,7 +114,7 @@ def _back_dash_by_v9_rule(cfg, S, b, i):
     return (cfg.back_dash_paths >> int(S.cmd_v2[b, i])) & 1 == 1
 
 
-@kernel
+@inlined
 def _finish_cycle(p, cfg, S, b):
     """Commands run, the world moves, the referee judges. True at an episode end."""
     P = cfg.n_keepers + cfg.n_takers

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-from intertask._jit import kernel
+from intertask._jit import inlined, kernel
 from intertask.envs.keepaway.beliefs import new_picture, say, searching
 from intertask.envs.keepaway.benchmark_players import keeper_with_ball_command, keeper_without_ball_command, taker_command
 from intertask.envs.keepaway.policies import POLICY_EXTERNAL, policy_action
@@ -178,7 +178,7 @@ def _keeper_with_ball_twice(p, cfg, S, b, k):
     return ext
 
 
-@kernel
+@inlined
 def keeper_think(p, cfg, S, b, k):
     """keeper() for keeper k; True when an external decision is needed first."""
     N = cfg.n_keepers
@@ -222,7 +222,7 @@ def keeper_fastest_mate(p, cfg, S, b, k, V, vb):
     return fastest
 
 
-@kernel
+@inlined
 def takers_think(p, cfg, S, b):
     """Takers think; then the sees that arrive after this cycle's think are taken in."""
     N = cfg.n_keepers

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from intertask._jit import kernel
+from intertask._jit import inlined, kernel
 from intertask.envs.keepaway.state import UNKNOWN_TIME
 from intertask.players.perception import INIT_THINK_PHASE, TAKER_LAUNCH_THINKS
 from intertask.players.predict import hypot, kick_dist
@@ -104,7 +104,7 @@ def reset_field(p, cfg, S, b):
     S.episode_start[b] = S.cycle[b]
 
 
-@kernel
+@inlined
 def referee(p, cfg, S, b):
     """BallStuckRef (if enabled) then KeepawayRef; True when the episode ended."""
     bx = S.ball_pos[b, 0]
