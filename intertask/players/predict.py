@@ -388,8 +388,12 @@ def command_turn_towards(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body):
 @kernel
 def command_to_move_to_pos(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body):
     """predictCommandToMoveToPos: (CMD_TURN, moment) or (CMD_DASH, power)."""
-    c = math.cos(body * DEG)
-    s = math.sin(body * DEG)
+    return _command_to_move_to_pos_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, math.cos(body * DEG), math.sin(body * DEG))
+
+
+@kernel
+def _command_to_move_to_pos_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
+    """command_to_move_to_pos with cos/sin of the body given."""
     m = _turn_towards_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s)
     if not math.isnan(m):
         return CMD_TURN, m
@@ -453,7 +457,10 @@ def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
         return 0
     ang_des = uva_dir(tx - px, ty - py)
     n = n0
-    kind, val = command_to_move_to_pos(p, tx, ty, 1, 2.5, px, py, vx, vy, body)
+    # cos and sin of the body angle, kept up to date with it: each is needed several times
+    c = math.cos(body * DEG)
+    s = math.sin(body * DEG)
+    kind, val = _command_to_move_to_pos_cs(p, tx, ty, 1, 2.5, px, py, vx, vy, body, c, s)
     a = normalize_angle(body - ang_des)
     guard = 0
     while (kind == CMD_TURN or (abs(a) > 20.0 and kind == CMD_DASH and val < 0.0)) and guard < 60:
@@ -462,15 +469,14 @@ def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
         px, py, vx, vy, body = state_after_command(p, kind, val, px, py, vx, vy, body)
         if hypot(tx - px, ty - py) < kmax:
             return n
-        kind, val = command_to_move_to_pos(p, tx, ty, 1, 2.5, px, py, vx, vy, body)
+        if kind == CMD_TURN:
+            c = math.cos(body * DEG)
+            s = math.sin(body * DEG)
+        kind, val = _command_to_move_to_pos_cs(p, tx, ty, 1, 2.5, px, py, vx, vy, body, c, s)
         a = normalize_angle(body - ang_des)
     if not is_self:
-        c = math.cos(body * DEG)
-        s = math.sin(body * DEG)
         return n + cycles_for_distance(p, hypot(px - tx, py - ty), vx * c + vy * s)
     guard = 0
-    c = math.cos(body * DEG)
-    s = math.sin(body * DEG)
     while hypot(px - tx, py - ty) > kmax and guard < 200:
         guard += 1
         px, py, vx, vy, body, c, s = move_step(p, tx, ty, 1, 2.5, px, py, vx, vy, body, c, s)

@@ -556,6 +556,8 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
     t = 0
     pbx = 0.0
     pby = 0.0
+    cos_body = math.cos(body * DEG)  # every simulated run starts from the same body angle
+    sin_body = math.sin(body * DEG)
     while t <= 30 and t <= first + 20 and -51.5 < pbx < 51.5 and -33.0 < pby < 33.0:
         nbx, nby, _, _ = ball_pred(p, bx0, by0, bvx0, bvy0, t)
         if t == 0:
@@ -586,8 +588,8 @@ def intercept(p, V, vb, me, side, opp_lo, opp_hi, now, mem, mi):
             t += 1  # the run cannot end within kmax: skip it (it would change nothing)
             continue
         sx, sy, svx, svy, sb = px, py, vx, vy, body
-        cb = math.cos(body * DEG)
-        sn = math.sin(body * DEG)
+        cb = cos_body
+        sn = sin_body
         reachable = True
         for i in range(t):
             sx, sy, svx, svy, sb, cb, sn = move_step(p, pbx, pby, t - i, 2.5, sx, sy, svx, svy, sb, cb, sn)
