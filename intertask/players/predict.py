@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from intertask._jit import kernel
+from intertask._jit import inlined, kernel
 from intertask.sim.rcss.geometry import DEG, RAD, normalize_angle
 
 class View(NamedTuple):
@@ -188,7 +188,7 @@ def decay_power(table, decay, n):
 # --------------------------------------------------------------------------- ball
 
 
-@kernel
+@inlined
 def ball_pred(p, bx, by, vx, vy, n):
     """Ball position and velocity after ``n`` cycles of decay (no noise, no bounds).
 
@@ -255,7 +255,7 @@ def _state_after_no_dash(p, px, py, vx, vy, body):
     return _cap_move_decay(p, px, py, vx, vy)
 
 
-@kernel
+@inlined
 def state_after_turn(p, moment, px, py, vx, vy, body):
     """predictStateAfterTurn: turn by moment / (1 + inertia * speed), then coast one cycle."""
     body = normalize_angle(body + moment / (1.0 + p.inertia_moment * hypot(vx, vy)))
@@ -279,7 +279,7 @@ def state_after_command(p, kind, value, px, py, vx, vy, body):
     return px, py, vx, vy, body
 
 
-@kernel
+@inlined
 def coast(p, px, py, vx, vy, n):
     """predictAgentPos(n, 0): position after n cycles without a command."""
     for _ in range(n):
@@ -324,7 +324,7 @@ def power_for_dash(p, relx, rely, body, vx, vy, n):
     return _power_for_dash_cs(p, relx, rely, math.cos(body * DEG), math.sin(body * DEG), vx, vy, n)
 
 
-@kernel
+@inlined
 def _turn_towards_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
     """command_turn_towards with cos/sin of the body given; the no-turn case needs no atan2."""
     kmax = kick_dist(p)
@@ -400,7 +400,7 @@ def _command_to_move_to_pos_cs(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, b
     return CMD_DASH, _power_for_dash_cs(p, tx - px, ty - py, c, s, vx, vy, n_cycles)
 
 
-@kernel
+@inlined
 def move_step(p, tx, ty, n_cycles, dist_back, px, py, vx, vy, body, c, s):
     """One simulated cycle of predictCommandToMoveToPos followed by predictStateAfterCommand.
 
