@@ -455,15 +455,25 @@ def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
     kmax = kick_dist(p)
     if hypot(tx - px, ty - py) < kmax:
         return 0
-    ang_des = uva_dir(tx - px, ty - py)
+    # The direction to the target from the start only matters after a backward dash, which is
+    # rare: its atan2 is taken the first time it is needed (the same value as taken here).
+    ang_des = math.nan
+    px0 = px
+    py0 = py
     n = n0
     # cos and sin of the body angle, kept up to date with it: each is needed several times
     c = math.cos(body * DEG)
     s = math.sin(body * DEG)
     kind, val = _command_to_move_to_pos_cs(p, tx, ty, 1, 2.5, px, py, vx, vy, body, c, s)
-    a = normalize_angle(body - ang_des)
     guard = 0
-    while (kind == CMD_TURN or (abs(a) > 20.0 and kind == CMD_DASH and val < 0.0)) and guard < 60:
+    while guard < 60:  # while turning, or dashing backwards more than 20 degrees off the target
+        if kind != CMD_TURN:
+            if not (kind == CMD_DASH and val < 0.0):
+                break
+            if math.isnan(ang_des):
+                ang_des = uva_dir(tx - px0, ty - py0)
+            if not abs(normalize_angle(body - ang_des)) > 20.0:
+                break
         guard += 1
         n += 1
         px, py, vx, vy, body = state_after_command(p, kind, val, px, py, vx, vy, body)
@@ -473,7 +483,6 @@ def cycles_to_point(p, px, py, vx, vy, body, tx, ty, is_self, n0):
             c = math.cos(body * DEG)
             s = math.sin(body * DEG)
         kind, val = _command_to_move_to_pos_cs(p, tx, ty, 1, 2.5, px, py, vx, vy, body, c, s)
-        a = normalize_angle(body - ang_des)
     if not is_self:
         return n + cycles_for_distance(p, hypot(px - tx, py - ty), vx * c + vy * s)
     guard = 0

@@ -141,13 +141,13 @@ def move_to_pos(p, V, vb, me, tx, ty, when_turn, dist_back):
     body = V.body[vb, me]
     fx = px + vx / (1.0 - p.player_decay)  # predictFinalAgentPos
     fy = py + vy / (1.0 - p.player_decay)
-    ang_to = normalize_angle(uva_dir(tx - fx, ty - fy) - body)
+    abs_to = uva_dir(tx - fx, ty - fy)
+    ang_to = normalize_angle(abs_to - body)
     ang_back = normalize_angle(ang_to + 180.0)
     if abs(ang_to) < when_turn or (abs(ang_back) < when_turn and hypot(px - tx, py - ty) < dist_back):
         kind, power, _ = dash_to_point(p, V, vb, me, tx, ty, 1)
         return kind, power, DASH_MOVE_TO_POS
     # directTowards: how many turns until the body points at the target?
-    abs_to = uva_dir(tx - fx, ty - fy)
     a = normalize_angle(abs_to - body)
     sx, sy, svx, svy, sb = px, py, vx, vy, body
     k = 0
