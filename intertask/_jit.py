@@ -31,7 +31,7 @@ def kernel(fn):
 
 
 def inlined(fn):
-    """Compile ``fn`` into each caller (numba's ``inline="always"``): for per-cycle functions that take a state.
+    """Compile ``fn`` into each caller (numba's ``inline="always"``): for hot functions with long argument lists.
 
     numba passes a namedtuple argument field by field, and an array as its
     whole descriptor (data pointer, shape, strides and more), so one call
@@ -43,6 +43,12 @@ def inlined(fn):
     function costs nothing to call; the code it runs is the same, so no
     result changes (``benchmarks/fingerprint.py``).  Like a helper that
     builds a view, it is compiled in its caller's setting (no reference
-    counting in a kernel).
+    counting in a kernel).  The same holds, at a smaller scale, for the
+    players' planning steps (``players.predict.move_step`` and the helpers
+    it calls), which take the 18 fields of a ``PlayerModel`` and a dozen
+    scalars and run a hundred times and more per cycle.  Only functions
+    called from few places are inlined: each call site compiles its own
+    copy (inlining every function that takes the state took the first
+    compile from 1.6 to 4.3 minutes).
     """
     return njit(cache=True, inline="always")(fn)
