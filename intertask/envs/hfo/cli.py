@@ -4,6 +4,7 @@
 
     intertask hfo eval --striker hand --goalie none --phase 5 --episodes 1000 --json
     intertask hfo eval --striker hand --goalie agent2d --capacity 0.25 --phase 5 --episodes 1000
+    intertask hfo eval --striker hand --phase 6 --observation partial --episodes 1000
     intertask hfo eval --striker runs/seed004/Agent1/phase2.npz --phase 2 --episodes 100
     intertask hfo curriculum experiments/seed004_table3.toml --quick --agent Agent1 --out runs/seed004
 
@@ -33,6 +34,8 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int_at_least("--episodes", 1), default=100, help="episodes (default 100)")
     ev.add_argument("--seed", type=int_at_least("--seed", 0), default=0, help="seed (default 0)")
     ev.add_argument("--server", type=int, choices=(15, 19), default=15, help="server parameter set (default 15, HFO's fork)")
+    ev.add_argument("--observation", choices=("full", "partial"), default="full",
+                    help="full state (HFO --fullstate, default) or the striker's world model with a view cone and noise (seed 004 Phase 6)")
     ev.add_argument("--y-reading", choices=("table", "hfo_flags"), default="table", help="Table 2's y metres (default) or the author's HFO flags (half)")
     ev.add_argument("--json", action="store_true", help="print one JSON object (goal_rate, captured, out, timeout, mean_cycles)")
     ev.set_defaults(func=run_eval)
@@ -48,7 +51,7 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
 def run_eval(args) -> int:
     from intertask.envs.hfo.env import HalfFieldOffense, evaluate_builtin
 
-    opts = {"server": args.server, "y_reading": args.y_reading, "capacity": args.capacity}
+    opts = {"server": args.server, "y_reading": args.y_reading, "capacity": args.capacity, "observation": args.observation}
     if args.striker in ("hand", "random"):
         res = evaluate_builtin(args.striker, phase=args.phase, goalie=args.goalie, episodes=args.episodes, seed=args.seed, n_worlds=min(args.episodes, 64), **opts)
     else:
@@ -58,11 +61,11 @@ def run_eval(args) -> int:
         task = HalfFieldOffense(phase=args.phase, goalie=args.goalie, n_worlds=args.episodes, seed=args.seed, **opts)
         learner = PDDPG.from_file(args.striker, n_features=task.n_features)
         res = greedy_evaluation(learner, task)
-    res = {"striker": args.striker, "goalie": args.goalie, "capacity": args.capacity, "phase": args.phase, **res}
+    res = {"striker": args.striker, "goalie": args.goalie, "capacity": args.capacity, "phase": args.phase, "observation": args.observation, **res}
     if args.json:
         print(json.dumps(res, allow_nan=False))
     else:
-        print(f"{args.striker} striker, phase {args.phase}, goalie {args.goalie}{'' if args.capacity is None else f' at capacity {args.capacity:g}'}, {res['episodes']} episodes: goal rate {res['goal_rate']:.3f}, "
+        print(f"{args.striker} striker, phase {args.phase}, {args.observation} observation, goalie {args.goalie}{'' if args.capacity is None else f' at capacity {args.capacity:g}'}, {res['episodes']} episodes: goal rate {res['goal_rate']:.3f}, "
               f"captured {res['captured']:.3f}, out {res['out']:.3f}, timeout {res['timeout']:.3f}, mean {res['mean_cycles']:.1f} cycles")
     return 0
 

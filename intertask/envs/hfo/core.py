@@ -42,6 +42,9 @@ from numba import njit
 
 from intertask._jit import kernel
 from intertask.envs.hfo.goalie import CATCH_CMD, GOALIE, goalie_command
+from intertask.envs.hfo.perception import (
+    BALL_RPOS_VALID, BALL_VEL_VALID, PLAYER_POS_VALID, SELF_POS_VALID, ball_lost, body_to_ball, look, perceive, reset_beliefs,
+)
 from intertask.envs.hfo.phases import GOAL_HALF_WIDTH, GOAL_LINE_X, HALF_WIDTH
 from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, View, ball_pred, hypot, player_model
 from intertask.players.skills import accelerate_ball_to_velocity, kick_to, move_to_pos
@@ -106,6 +109,7 @@ class HFOConfig(NamedTuple):
     shaped: bool
     shaping_scale: float
     goalie_capacity: float  # the agent2d goalie acts in this fraction of the cycles, 0 < p <= 1
+    partial: bool  # the striker's features come from its world model (:mod:`.perception`), not the truth
 
 
 class HFOState(NamedTuple):
@@ -135,6 +139,20 @@ class HFOState(NamedTuple):
     obs: np.ndarray  # (B, F) the features
     goalie_mem: np.ndarray  # (B, 3) the goalie's interception memory (UvA's statics: time, x, y)
     info_age: np.ndarray  # (B, P) int64 zeros: the full state's ages of last-seen information
+    # the striker's world model in the partial observation (:mod:`.perception`; unused in full state)
+    neck: np.ndarray  # (B,) the striker's neck angle off its body, degrees
+    view_width: np.ndarray  # (B,) int64: narrow, normal, wide
+    see_wait: np.ndarray  # (B,) int64: cycles since the last see
+    dir_count: np.ndarray  # (B, 72) int64: cycles since each 5-degree direction was in view (librcsc dirCount)
+    bel_ball_pos: np.ndarray  # (B, 2) the striker's estimate of the ball
+    bel_ball_vel: np.ndarray
+    ball_count: np.ndarray  # (B, 2) int64: cycles since the ball's position, velocity were seen
+    ball_seen_pos: np.ndarray  # (B, 2) where the ball was last seen
+    ball_lost_count: np.ndarray  # (B,) int64: cycles without a sighting this episode (findBall's search clock)
+    bel_pos: np.ndarray  # (B, P, 2) estimates of the players (row 0: the striker itself)
+    bel_vel: np.ndarray
+    bel_body: np.ndarray  # (B, P)
+    player_count: np.ndarray  # (B, P, 2) int64: cycles since a player's position, velocity were seen
 
 
 def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
@@ -148,6 +166,10 @@ def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
         untouched=np.zeros(B, dtype=np.int64), touched=np.zeros(B, dtype=np.bool_), prev_goal_dist=np.zeros(B),
         reward=np.zeros(B), obs=np.zeros((B, n_features(goalie))),
         goalie_mem=np.full((B, 3), -1000.0), info_age=np.zeros((B, P), dtype=np.int64),
+        neck=np.zeros(B), view_width=np.zeros(B, dtype=np.int64), see_wait=np.zeros(B, dtype=np.int64), dir_count=np.zeros((B, 72), dtype=np.int64),
+        bel_ball_pos=np.zeros((B, 2)), bel_ball_vel=np.zeros((B, 2)), ball_count=np.zeros((B, 2), dtype=np.int64), ball_seen_pos=np.zeros((B, 2)), ball_lost_count=np.zeros(B, dtype=np.int64),
+        bel_pos=np.zeros((B, P, 2)), bel_vel=np.zeros((B, P, 2)), bel_body=np.zeros((B, P)),
+        player_count=np.zeros((B, P, 2), dtype=np.int64),
     )
 
 
@@ -160,6 +182,16 @@ def full_state_view(S: HFOState) -> View:
 def _state_view(S):
     """:func:`full_state_view` inside compiled code."""
     return View(S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, S.pos, S.vel, S.body, S.info_age, S.info_age)
+
+
+def belief_view(S: HFOState) -> View:
+    """The striker's view in the partial observation: its world model's estimates (the goalie's rows are unused)."""
+    return View(S.bel_ball_pos, S.bel_ball_vel, S.bel_pos, S.bel_vel, S.bel_body, S.bel_pos, S.bel_vel, S.bel_body, S.info_age, S.info_age)
+
+
+def striker_view(S: HFOState, partial: bool) -> View:
+    """What the built-in strikers decide on: the truth, or the world model in the partial observation."""
+    return belief_view(S) if partial else full_state_view(S)
 
 
 # --------------------------------------------------------------------------- features
@@ -204,64 +236,85 @@ def _angle(o, i, deg):
 
 @kernel
 def write_features(p, cfg, S, b):
-    """HFO's low-level features of the striker, full state, into ``S.obs[b]`` (every value in [-1, 1])."""
+    """HFO's low-level features of the striker into ``S.obs[b]`` (every value in [-1, 1]).
+
+    Full state: from the truth, every object valid.  Partial observation: from
+    the striker's world model (:mod:`.perception`), with HFO's validity flags
+    (an invalid object's values are 0).
+    """
+    if cfg.partial:
+        _write_features(p, cfg, S, b, S.bel_ball_pos, S.bel_ball_vel, S.bel_pos, S.bel_vel, S.bel_body,
+                        S.player_count[b, 0, 0] < SELF_POS_VALID, S.ball_count[b, 0] < BALL_RPOS_VALID,
+                        S.ball_count[b, 1] < BALL_VEL_VALID)
+    else:
+        _write_features(p, cfg, S, b, S.ball_pos, S.ball_vel, S.pos, S.vel, S.body, True, True, True)
+
+
+@kernel
+def _write_features(p, cfg, S, b, ball_pos, ball_vel, pos, vel, body_of, self_valid, ball_valid, ball_vel_valid):
     o = S.obs[b]
-    sx = S.pos[b, 0, 0]
-    sy = S.pos[b, 0, 1]
-    vx = S.vel[b, 0, 0]
-    vy = S.vel[b, 0, 1]
-    body = S.body[b, 0]
+    for j in range(o.shape[0]):
+        o[j] = 0.0
+    sx = pos[b, 0, 0]
+    sy = pos[b, 0, 1]
+    vx = vel[b, 0, 0]
+    vy = vel[b, 0, 1]
+    body = body_of[b, 0]
     speed = math.sqrt(vx * vx + vy * vy)
     vel_dir = math.atan2(vy, vx) * RAD if speed > 0.0 else 0.0
-    bx = S.ball_pos[b, 0]
-    by = S.ball_pos[b, 1]
+    bx = ball_pos[b, 0]
+    by = ball_pos[b, 1]
     d_ball = math.sqrt((bx - sx) ** 2 + (by - sy) ** 2)
-    o[0] = 1.0  # self position valid
-    o[1] = 1.0  # self velocity valid
+    o[0] = _flag(self_valid)
+    o[1] = 1.0  # self velocity valid: sense_body every cycle
     _angle(o, 2, body - vel_dir)
     o[4] = _norm(speed, 0.0, SELF_SPEED_MAX)
     _angle(o, 5, body)
     o[7] = _norm(S.stamina[b, 0], 0.0, STAMINA_NORM)
     o[8] = -1.0  # frozen: nobody tackles the striker
-    # colliding: the server leaves colliding objects just touching
-    o[9] = _flag(d_ball < p.ball_size + p.player_size + 0.01)
+    # colliding (sense_body reports it; the server leaves colliding objects just touching): the truth
+    tx = S.pos[b, 0, 0]
+    ty = S.pos[b, 0, 1]
+    o[9] = _flag(math.sqrt((S.ball_pos[b, 0] - tx) ** 2 + (S.ball_pos[b, 1] - ty) ** 2) < p.ball_size + p.player_size + 0.01)
     near_player = False
     for i in range(1, S.pos.shape[1]):
-        if math.sqrt((S.pos[b, i, 0] - sx) ** 2 + (S.pos[b, i, 1] - sy) ** 2) < 2.0 * p.player_size + 0.01:
+        if math.sqrt((S.pos[b, i, 0] - tx) ** 2 + (S.pos[b, i, 1] - ty) ** 2) < 2.0 * p.player_size + 0.01:
             near_player = True
     o[10] = _flag(near_player)
     o[11] = -1.0  # colliding with a post: the world has no posts
-    o[12] = _flag(d_ball <= p.kickable_margin + p.player_size + p.ball_size)
-    for k in range(_LANDMARKS.shape[0]):
-        _landmark(o, 13 + 3 * k, sx, sy, body, _LANDMARKS[k, 0], _LANDMARKS[k, 1])
-    o[46] = _proximity(sx, GOAL_LINE_X)  # out-of-bounds left
-    o[47] = _proximity(GOAL_LINE_X - sx, GOAL_LINE_X)  # right
-    o[48] = _proximity(HALF_WIDTH + sy, 2.0 * HALF_WIDTH)  # top
-    o[49] = _proximity(HALF_WIDTH - sy, 2.0 * HALF_WIDTH)  # bottom
-    o[50] = 1.0  # ball position valid
-    _landmark(o, 51, sx, sy, body, bx, by)
-    o[54] = 1.0  # ball velocity valid
-    bvx = S.ball_vel[b, 0]
-    bvy = S.ball_vel[b, 1]
-    bspeed = math.sqrt(bvx * bvx + bvy * bvy)
-    o[55] = _norm(bspeed, 0.0, BALL_SPEED_MAX)
-    _angle(o, 56, math.atan2(bvy, bvx) * RAD if bspeed > 0.0 else 0.0)
+    o[12] = _flag(ball_valid and d_ball <= p.kickable_margin + p.player_size + p.ball_size)
+    if self_valid:  # HFO: landmarks need the own position
+        for k in range(_LANDMARKS.shape[0]):
+            _landmark(o, 13 + 3 * k, sx, sy, body, _LANDMARKS[k, 0], _LANDMARKS[k, 1])
+        o[46] = _proximity(sx, GOAL_LINE_X)  # out-of-bounds left
+        o[47] = _proximity(GOAL_LINE_X - sx, GOAL_LINE_X)  # right
+        o[48] = _proximity(HALF_WIDTH + sy, 2.0 * HALF_WIDTH)  # top
+        o[49] = _proximity(HALF_WIDTH - sy, 2.0 * HALF_WIDTH)  # bottom
+    o[50] = _flag(ball_valid)
+    if ball_valid:
+        _landmark(o, 51, sx, sy, body, bx, by)
+    o[54] = _flag(ball_vel_valid)
+    if ball_vel_valid:
+        bvx = ball_vel[b, 0]
+        bvy = ball_vel[b, 1]
+        bspeed = math.sqrt(bvx * bvx + bvy * bvy)
+        o[55] = _norm(bspeed, 0.0, BALL_SPEED_MAX)
+        _angle(o, 56, math.atan2(bvy, bvx) * RAD if bspeed > 0.0 else 0.0)
     i = N_BASIC_FEATURES
     if cfg.goalie != GOALIE_NONE:
-        gx = S.pos[b, 1, 0]
-        gy = S.pos[b, 1, 1]
-        if gx > 0.0:  # HFO lists only players inside the half field
-            gvx = S.vel[b, 1, 0]
-            gvy = S.vel[b, 1, 1]
+        gx = pos[b, 1, 0]
+        gy = pos[b, 1, 1]
+        known = not cfg.partial or S.player_count[b, 1, 0] < PLAYER_POS_VALID
+        if known and gx > 0.0:  # HFO lists only the players its world model knows, inside the half field
+            gvx = vel[b, 1, 0]
+            gvy = vel[b, 1, 1]
             gspeed = math.sqrt(gvx * gvx + gvy * gvy)
             _landmark(o, i, sx, sy, body, gx, gy)
-            _angle(o, i + 3, S.body[b, 1])
+            _angle(o, i + 3, body_of[b, 1])
             o[i + 5] = _norm(gspeed, 0.0, PLAYER_SPEED_MAX)
             _angle(o, i + 6, math.atan2(gvy, gvx) * RAD if gspeed > 0.0 else 0.0)
             o[i + 8] = GOALIE_UNUM / 100.0
         else:
-            for j in range(8):
-                o[i + j] = 0.0
             o[i + 8] = -1.0
         i += 9
     o[i] = _flag(S.last_ok[b])
@@ -323,6 +376,8 @@ def reset_world(p, cfg, S, b):
     S.touched[b] = False
     S.prev_goal_dist[b] = _goal_dist_units(bx, by)
     S.reward[b] = 0.0
+    if cfg.partial:
+        reset_beliefs(p, S, b)
     write_features(p, cfg, S, b)
 
 
@@ -341,7 +396,11 @@ def step_world(p, cfg, S, b, kind, par):
     if cfg.goalie == GOALIE_AGENT2D and (cfg.goalie_capacity >= 1.0 or uniform01(S.rng, b) < cfg.goalie_capacity):
         g_kind, g1, g2 = goalie_command(p, player_model(p), _state_view(S), b, S.cycle[b], S.goalie_mem)
     ok = True
-    if kind == DASH:
+    if cfg.partial and ball_lost(S, b):
+        # HFO's preprocess (Bhv_NeckBodyToBall) turns to the ball instead of the learner's action
+        turn(p, S, b, 0, body_to_ball(p, S, b))
+        ok = False
+    elif kind == DASH:
         dash(p, S, b, 0, par[P_DASH_POWER], par[P_DASH_DIR])
     elif kind == TURN:
         turn(p, S, b, 0, par[P_TURN_DIR])
@@ -352,6 +411,8 @@ def step_world(p, cfg, S, b, kind, par):
         if ok:
             S.touched[b] = True
     S.last_ok[b] = ok
+    if cfg.partial:
+        look(p, S, b)  # the world-model layer's view width and neck, set with the command (seed 004 §3.2)
     caught = False
     if g_kind == CATCH_CMD:
         caught = True  # catch_probability 1: the goalie holds the ball, which moves no more
@@ -380,6 +441,8 @@ def step_world(p, cfg, S, b, kind, par):
     S.reward[b] = reward
     S.status[b] = status
     S.cycle[b] += 1
+    if cfg.partial:
+        perceive(p, S, b)
     write_features(p, cfg, S, b)
     return status
 
@@ -445,19 +508,20 @@ def random_action(S, b, par):
 def hand_action(p, S, V, b, par):
     """The hand-coded striker: intercept the ball, dribble towards the goal, shoot at the far corner from the goalie.
 
-    Built from the UvA skills of :mod:`intertask.players.skills` on the full state.
+    Built from the UvA skills of :mod:`intertask.players.skills` on the view ``V``: the full state, or the
+    striker's world model in the partial observation (its neck and view are the world model's, as a learner's).
     """
     k = player_model(p)
     for j in range(N_PARAMS):
         par[j] = 0.0
-    sx = S.pos[b, 0, 0]
-    sy = S.pos[b, 0, 1]
-    bx = S.ball_pos[b, 0]
-    by = S.ball_pos[b, 1]
+    sx = V.pos[b, 0, 0]
+    sy = V.pos[b, 0, 1]
+    bx = V.ball_pos[b, 0]
+    by = V.ball_pos[b, 1]
     n_players = S.pos.shape[1]
     kickable = p.kickable_margin + p.player_size + p.ball_size
     if hypot(bx - sx, by - sy) <= kickable:
-        keeper_y = S.pos[b, 1, 1] if n_players > 1 else 0.0
+        keeper_y = V.pos[b, 1, 1] if n_players > 1 else 0.0
         if keeper_y != 0.0:
             side = -1.0 if keeper_y > 0.0 else 1.0
         else:
@@ -481,7 +545,7 @@ def hand_action(p, S, V, b, par):
     tx = bx
     ty = by
     for n in range(1, 40):
-        qx, qy, _, _ = ball_pred(k, bx, by, S.ball_vel[b, 0], S.ball_vel[b, 1], n)
+        qx, qy, _, _ = ball_pred(k, bx, by, V.ball_vel[b, 0], V.ball_vel[b, 1], n)
         if hypot(qx - sx, qy - sy) - 0.8 * kickable <= n * p.player_speed_max * 0.9:
             tx = qx
             ty = qy

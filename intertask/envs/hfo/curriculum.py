@@ -12,8 +12,9 @@ memory and the exploration counter (so epsilon anneals once, over the first
 10,000 actions of the agent's life, "at initialization").  Only the task
 changes: start region, goalie, the goalie's capacity, reward.  A ``[[phase]]``
 may set ``goalie`` (none, stationary, agent2d), ``capacity`` (the agent2d
-goalie's share of cycles, seed 004 §3.2), ``reward`` (sparse, shaped) and
-``observation``; each is checked when the file is loaded.
+goalie's share of cycles, seed 004 §3.2), ``reward`` (sparse, shaped),
+``observation`` (full, partial) and ``threshold`` (its own goal rate to
+advance); each is checked when the file is loaded.
 
 A phase ends (:class:`PhaseTrainer`):
 
@@ -55,7 +56,7 @@ _CURRICULUM_KEYS = {
     "name", "label", "experiment", "iteration_unit", "threshold", "final_threshold", "eval_every", "eval_episodes",
     "phase_iterations", "max_phase_iterations", "server", "y_reading", "max_cycles", "untouched_time", "base_seed",
 }
-_PHASE_KEYS = {"phase", "goalie", "reward", "observation", "capacity"}
+_PHASE_KEYS = {"phase", "goalie", "reward", "observation", "capacity", "threshold"}
 _AGENT_KEYS = {"name", "advance", "seed"}
 
 
@@ -66,6 +67,7 @@ class PhaseSpec:
     reward: str = "sparse"
     observation: str = "full"
     capacity: float | None = None  # the agent2d goalie's share of cycles (seed 004 §3.2); None: full
+    threshold: float | None = None  # this phase's goal rate to advance; None: the curriculum's (final_threshold if last)
 
 
 @dataclass(frozen=True)
@@ -147,6 +149,9 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
         _check_keys(p, _PHASE_KEYS, "[[phase]]", path)
         if p.get("phase") not in PHASES:
             raise ValueError(f"{path}: unknown phase {p.get('phase')!r}; seed 004 Table 2 has phases 1..10")
+        thr = p.get("threshold")
+        if thr is not None and (isinstance(thr, bool) or not isinstance(thr, (int, float)) or not 0.0 < thr <= 1.0):
+            raise ValueError(f"{path}: phase {p['phase']}: threshold must be a goal rate in (0, 1], got {thr!r}")
         ps.append(PhaseSpec(**p))
     ag = []
     for a in agents:
@@ -279,7 +284,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
             raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
         tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
         last = i == len(spec.phases) - 1
-        target = spec.final_threshold if last else spec.threshold
+        target = ph.threshold if ph.threshold is not None else (spec.final_threshold if last else spec.threshold)
         t0 = time.perf_counter()
         if a.advance == "goal_rate":
             tr.run(time=spec.max_phase_iterations, stop=lambda row: row["goal_rate"] >= target)
@@ -288,7 +293,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
         reached = bool(tr.scores) and max(tr.scores) >= target
         first = next((t for s_, t in zip(tr.scores, tr.times) if s_ >= target), None)
         rec = {
-            "phase": ph.phase, "goalie": ph.goalie, "capacity": ph.capacity, "reward": ph.reward, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
+            "phase": ph.phase, "goalie": ph.goalie, "capacity": ph.capacity, "reward": ph.reward, "observation": ph.observation, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
             "threshold": target, "reached": reached, "iterations_to_threshold": first, "final_goal_rate": tr.scores[-1] if tr.scores else None,
             "cumulative_steps": cum_steps + tr.steps, "cumulative_updates": cum_updates + tr.updates, "replay_size": learner.replay.size,
             "wall_s": round(time.perf_counter() - t0, 1),

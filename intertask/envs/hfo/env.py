@@ -42,6 +42,7 @@ ACTION_SET = ActionSet(
 )
 PARAM_LOW, PARAM_HIGH = (b.astype(np.float64) for b in ACTION_SET.bounds)
 REWARDS = ("sparse", "shaped")
+OBSERVATIONS = ("full", "partial")  # HFO --fullstate, or the striker's world model (seed 004 Phase 6; .perception)
 DEFAULT_SERVER = 15  # HFO's fork of rcssserver reports 15.2.2
 
 
@@ -59,8 +60,8 @@ class HalfFieldOffense:
             raise ValueError(f"unknown goalie {goalie!r}; choose one of: {', '.join(core.GOALIES)}")
         if reward not in REWARDS:
             raise ValueError(f"unknown reward {reward!r}; choose one of: {', '.join(REWARDS)}")
-        if observation != "full":
-            raise ValueError(f"observation {observation!r} is not built yet; only 'full' (HFO --fullstate)")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"unknown observation {observation!r}; choose one of: {', '.join(OBSERVATIONS)}")
         if capacity is not None:
             # 0 would be the stationary goalie, which is its own choice (it sends no command at all)
             if isinstance(capacity, bool) or not isinstance(capacity, (int, float, np.floating)) or not 0.0 < capacity <= 1.0:
@@ -85,12 +86,12 @@ class HalfFieldOffense:
             goalie=core.GOALIES[goalie], ball_x_lo=self.region.ball_x_lo, ball_x_hi=self.region.ball_x_hi,
             ball_y_lo=self.region.ball_y_lo, ball_y_hi=self.region.ball_y_hi, striker_dist=float(self.region.striker_dist),
             max_cycles=int(max_cycles), untouched_time=int(untouched_time), shaped=reward == "shaped", shaping_scale=3.0,
-            goalie_capacity=1.0 if capacity is None else float(capacity),
+            goalie_capacity=1.0 if capacity is None else float(capacity), partial=observation == "partial",
         )
         self.n_worlds = int(n_worlds)
         self.seed = int(seed)
         self.state = core.new_state(self.params, self.cfg.goalie, self.n_worlds, self.seed)
-        self.view = core.full_state_view(self.state)
+        self.view = core.striker_view(self.state, self.cfg.partial)
         self._par = np.zeros((self.n_worlds, core.N_PARAMS))
 
     @property
@@ -122,7 +123,8 @@ class HalfFieldOffense:
     def describe(self) -> str:
         o = self.options
         return (
-            f"HFO phase {o['phase']}, goalie {o['goalie']}{f' at capacity {self.cfg.goalie_capacity:g}' if self.goalie == 'agent2d' else ''}, server {o['server']}, {o['observation']} state, "
+            f"HFO phase {o['phase']}, goalie {o['goalie']}{f' at capacity {self.cfg.goalie_capacity:g}' if self.goalie == 'agent2d' else ''}, server {o['server']}, "
+            f"{'full state' if o['observation'] == 'full' else 'partial observation'}, "
             f"{o['reward']} reward, y {o['y_reading']}, {o['max_cycles']} cycles"
         )
 
