@@ -252,3 +252,22 @@ def test_controls_change_the_shown_cycle(page):
     assert 4 <= rates["1"] <= 16, rates
     assert rates["8"] > 3 * rates["1"], rates
     assert b.errors() == []
+
+
+def test_the_hfo_page_plays_and_draws_without_errors(tmp_path):
+    from intertask.viz.hfo import record_hfo, write_hfo_html
+
+    rep = record_hfo("hand", phase=6, goalie="agent2d", observation="partial", episodes=1, seed=0)
+    path = write_hfo_html(rep, tmp_path / "hfo.html")
+    b = Browser()
+    try:
+        b.call("Page.navigate", session=True, url=path.resolve().as_uri())
+        b.wait_for("Page.loadEventFired")
+        f0, h0 = b.js("window.hfoReplay.frame"), _canvas_hash(b)
+        time.sleep(1.0)
+        f1, h1 = b.js("window.hfoReplay.frame"), _canvas_hash(b)
+        assert f1 > f0 and h1 != h0, "the HFO player does not advance or draw"
+        assert b.js("document.getElementById('status').textContent").startswith("episode 1 (")
+        assert b.errors() == []
+    finally:
+        b.close()

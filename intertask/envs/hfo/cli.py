@@ -7,6 +7,7 @@
     intertask hfo eval --striker hand --phase 6 --observation partial --episodes 1000
     intertask hfo eval --striker runs/seed004/Agent1/phase2.npz --phase 2 --episodes 100
     intertask hfo curriculum experiments/seed004_table3.toml --quick --agent Agent1 --out runs/seed004
+    intertask hfo replay --striker hand --phase 6 --observation partial --goalie agent2d --episodes 2 --out runs/hfo-replay
 
 ``add_hfo_parser(subparsers)`` adds the command; handlers raise ``ValueError`` /
 ``FileNotFoundError`` with one line for bad input (``intertask: error: ...``).
@@ -23,7 +24,7 @@ from intertask._argtypes import int_at_least
 def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``hfo`` (with ``eval`` and ``curriculum``) to ``subparsers``; returns the ``hfo`` parser."""
     p = subparsers.add_parser("hfo", help="Half Field Offense: evaluate strikers, run seed 004's curriculum")
-    sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum}")
+    sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum,replay}")
     ev = sub.add_parser("eval", help="play a striker (hand-coded, random or a saved P-DDPG learner) and report how episodes end")
     ev.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
     ev.add_argument("--goalie", choices=("none", "stationary", "agent2d"), default="none",
@@ -45,6 +46,18 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu.add_argument("--agent", default=None, help="run only this agent (default: every agent, one after another)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
     cu.set_defaults(func=run_curriculum_cmd)
+    rp = sub.add_parser("replay", help="record striker episodes as a game log (.rcg), a PNG, a GIF and an HTML player")
+    rp.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
+    rp.add_argument("--goalie", choices=("none", "stationary", "agent2d"), default="none", help="the goalie (default none)")
+    rp.add_argument("--capacity", type=float, default=None, help="the agent2d goalie's share of cycles, 0 < P <= 1 (default 1)")
+    rp.add_argument("--phase", type=int, default=5, help="start positions of seed 004 Table 2's phase 1..10 (default 5)")
+    rp.add_argument("--observation", choices=("full", "partial"), default="full", help="full state (default) or the partial observation")
+    rp.add_argument("--episodes", type=int_at_least("--episodes", 1), default=1, help="episodes (default 1)")
+    rp.add_argument("--seed", type=int_at_least("--seed", 0), default=0, help="seed (default 0)")
+    rp.add_argument("--out", required=True, help="directory for striker.rcg, .png, .gif, .html and the replay's .npz")
+    for fmt in ("rcg", "png", "gif", "html"):
+        rp.add_argument(f"--{fmt}", action="store_true", help=f"write the {fmt.upper()} (default: every format)")
+    rp.set_defaults(func=run_replay)
     return p
 
 
@@ -80,4 +93,26 @@ def run_curriculum_cmd(args) -> int:
     for i, name in enumerate(names):
         if args.agent is None or name == args.agent:
             run_curriculum(spec, i, args.out, log=lambda m: print(m, flush=True))
+    return 0
+
+
+def run_replay(args) -> int:
+    """Record first (a bad striker file or option fails before anything is written), then write the asked formats."""
+    from pathlib import Path
+
+    from intertask.viz.hfo import record_hfo, write_hfo_gif, write_hfo_html, write_hfo_png, write_hfo_rcg
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {args.out} exists and is not a directory")
+    formats = [f for f in ("rcg", "png", "gif", "html") if getattr(args, f)] or ["rcg", "png", "gif", "html"]
+    rep = record_hfo(args.striker, phase=args.phase, goalie=args.goalie, episodes=args.episodes, seed=args.seed,
+                     observation=args.observation, capacity=args.capacity)
+    out.mkdir(parents=True, exist_ok=True)
+    writers = {"rcg": write_hfo_rcg, "png": write_hfo_png, "gif": write_hfo_gif, "html": write_hfo_html}
+    saved = rep.save(out / "striker.npz")
+    for f in formats:
+        path = writers[f](rep, out / f"striker.{f}")
+        print(f"wrote {path} ({rep.n_frames} frames: {', '.join(rep.ended)})")
+    print(f"wrote {saved}")
     return 0
