@@ -286,10 +286,17 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
         last = i == len(spec.phases) - 1
         target = ph.threshold if ph.threshold is not None else (spec.final_threshold if last else spec.threshold)
         t0 = time.perf_counter()
+
+        def progress_line(row, ph=ph, t0=t0, target=target):
+            """One line per greedy evaluation, so a long phase shows how it goes; stop at the target when advancing on it."""
+            log(f"{a.name} phase {ph.phase}: {row['steps']:,} steps, {row['updates']:,} updates, {row['episodes']:,} episodes, "
+                f"greedy goal rate {row['goal_rate']:.2f} ({time.perf_counter() - t0:.0f} s)")
+            return a.advance == "goal_rate" and row["goal_rate"] >= target
+
         if a.advance == "goal_rate":
-            tr.run(time=spec.max_phase_iterations, stop=lambda row: row["goal_rate"] >= target)
+            tr.run(time=spec.max_phase_iterations, stop=progress_line)
         else:
-            tr.run(time=min(spec.phase_iterations, spec.max_phase_iterations))
+            tr.run(time=min(spec.phase_iterations, spec.max_phase_iterations), stop=progress_line)
         reached = bool(tr.scores) and max(tr.scores) >= target
         first = next((t for s_, t in zip(tr.scores, tr.times) if s_ >= target), None)
         rec = {
