@@ -259,8 +259,12 @@ advance = "goal_rate"
 """
     spec.write_text(body)
     s = load_curriculum(spec)
-    r = run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)
+    lines = []
+    r = run_curriculum(s, 0, tmp_path / "out", log=lines.append)
     p1, p2 = r["phases"]
+    ev = p1["evaluations"][0]
+    assert ev["eval_episodes"] == 3 and ev["episodes"] == p1["episodes"] == 1  # training episodes (one 500-cycle timeout), not the 3 evaluated
+    assert any(m.startswith("A phase 1: ") and "greedy goal rate" in m for m in lines)  # a line per evaluation
     assert p2["replay_size"] == p1["replay_size"] + p2["steps"]  # the replay memory carried into phase 2
     assert p2["cumulative_steps"] == p1["steps"] + p2["steps"]
     assert run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)["phases"] == r["phases"]  # resumes: nothing left

@@ -221,6 +221,8 @@ class PhaseTrainer:
 
     def evaluate(self) -> dict:
         res = greedy_evaluation(self.learner, self.eval_task)
+        # the evaluation's own episode count is eval_episodes; "episodes" stays the training episodes so far
+        res = {("eval_episodes" if k == "episodes" else k): v for k, v in res.items()}
         row = {"steps": self.steps, "updates": self.updates, "episodes": self.n_episodes, **res}
         self.rows.append(row)
         self.scores.append(res["goal_rate"])
