@@ -319,3 +319,27 @@ def test_the_table4_curriculum_is_seed_004s_defended_schedule():
            (9, "agent2d", 0.75, "shaped"), (10, "agent2d", 1.0, "shaped")])
     assert [(a.name, a.advance) for a in s.agents] == [("Agent5", "goal_rate"), ("Agent6", "goal_rate"), ("Agent7", "iterations"), ("Agent8", "iterations")]
     assert load_curriculum("experiments/seed004_table4.toml", quick=True).label.startswith("QUICK")
+
+
+def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, capsys):
+    from intertask.cli import main
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+    from intertask.envs.hfo.report import load_run, phase_rows
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\nlabel = "tiny"\neval_every = 200\neval_episodes = 2\nmax_phase_iterations = 400\n'
+                    '[learner]\nhidden = [16]\nreplay_capacity = 3000\nlearning_starts = 20\n'
+                    '[[phase]]\nphase = 1\nthreshold = 0.01\n[[phase]]\nphase = 6\nobservation = "partial"\n'
+                    '[[agent]]\nname = "Agent1"\nadvance = "goal_rate"\n')
+    run_curriculum(load_curriculum(spec), 0, tmp_path / "run", log=lambda m: None)
+    rows = phase_rows(load_run(tmp_path / "run")["Agent1"])
+    assert [r["phase"] for r in rows] == [1, 6] and rows[1]["observation"] == "partial"
+    for r in rows:  # reached <=> some evaluation met the threshold, and then the cumulative count is where it did
+        assert r["reached"] == (r["best_goal_rate"] >= r["threshold"])
+        assert (r["cumulative_steps"] is None) == (not r["reached"])
+    assert main(["hfo", "report", str(tmp_path / "run"), "--png", str(tmp_path / "f.png")]) == 0
+    out = capsys.readouterr().out
+    assert "phase 6 (partial, goalie none, to 1.00)" in out and "the paper's Table 3: full observation 710, partial 980" in out
+    assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["hfo", "report", str(tmp_path)]) != 0  # no agent folder there: one line
+    assert "holds no agent's progress.json" in capsys.readouterr().err

@@ -7,6 +7,7 @@
     intertask hfo eval --striker hand --phase 6 --observation partial --episodes 1000
     intertask hfo eval --striker runs/seed004/Agent1/phase2.npz --phase 2 --episodes 100
     intertask hfo curriculum experiments/seed004_table3.toml --quick --agent Agent1 --out runs/seed004
+    intertask hfo report runs/seed004 --png runs/seed004/figure2.png
     intertask hfo replay --striker hand --phase 6 --observation partial --goalie agent2d --episodes 2 --out runs/hfo-replay
 
 ``add_hfo_parser(subparsers)`` adds the command; handlers raise ``ValueError`` /
@@ -24,7 +25,7 @@ from intertask._argtypes import int_at_least
 def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``hfo`` (with ``eval`` and ``curriculum``) to ``subparsers``; returns the ``hfo`` parser."""
     p = subparsers.add_parser("hfo", help="Half Field Offense: evaluate strikers, run seed 004's curriculum")
-    sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum,replay}")
+    sub = p.add_subparsers(dest="hfo_command", required=True, metavar="{eval,curriculum,replay,report}")
     ev = sub.add_parser("eval", help="play a striker (hand-coded, random or a saved P-DDPG learner) and report how episodes end")
     ev.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
     ev.add_argument("--goalie", choices=("none", "stationary", "agent2d"), default="none",
@@ -58,6 +59,12 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     for fmt in ("rcg", "png", "gif", "html"):
         rp.add_argument(f"--{fmt}", action="store_true", help=f"write the {fmt.upper()} (default: every format)")
     rp.set_defaults(func=run_replay)
+    rr = sub.add_parser("report", help="a curriculum run beside seed 004's Tables 3-4, and its Figure 2 (goal rate against iterations)")
+    rr.add_argument("run", help="the curriculum's --out directory (one folder per agent)")
+    rr.add_argument("--png", default=None, help="write the figure here")
+    rr.add_argument("--unit", choices=("steps", "updates"), default="steps", help="the figure's iterations: agent actions (the paper's, default) or updates")
+    rr.add_argument("--json", action="store_true", help="print one JSON object")
+    rr.set_defaults(func=run_report)
     return p
 
 
@@ -115,4 +122,19 @@ def run_replay(args) -> int:
         path = writers[f](rep, out / f"striker.{f}")
         print(f"wrote {path} ({rep.n_frames} frames: {', '.join(rep.ended)})")
     print(f"wrote {saved}")
+    return 0
+
+
+def run_report(args) -> int:
+    from intertask.envs.hfo.report import load_run, report_json, report_text, write_figure
+
+    runs = load_run(args.run)
+    if args.json:
+        print(json.dumps(report_json(runs), allow_nan=False))
+    else:
+        print(report_text(runs))
+    if args.png:
+        path = write_figure(runs, args.png, unit=args.unit)
+        if not args.json:
+            print(f"wrote {path}")
     return 0
