@@ -160,3 +160,83 @@ def test_gymnasium_face_passes_check_env_with_the_partial_observation():
     check_env(env, skip_render_check=True)
     obs, _ = env.reset(seed=3)
     assert obs.shape == (59,) and env.task.cfg.partial
+
+
+def _full_state_fingerprint():
+    """Episodes of the built-in strikers and feature sums under random actions, all on the full state."""
+    out = {"episodes": {}, "features": {}}
+    for striker in ("hand", "random"):
+        for goalie, cap in (("none", None), ("stationary", None), ("agent2d", None), ("agent2d", 0.5)):
+            for phase in (1, 3, 5):
+                t = HalfFieldOffense(phase=phase, goalie=goalie, n_worlds=8, seed=11, capacity=cap)
+                st = np.zeros(64, np.int64)
+                cy = np.zeros(64, np.int64)
+                code = core.STRIKER_HAND if striker == "hand" else core.STRIKER_RANDOM
+                core.run_episodes(t.params, t.cfg, t.state, t.view, code, 8, t._par, st, cy)
+                out["episodes"][f"{striker}-{goalie}-{cap}-{phase}"] = {"status": st.tolist(), "cycles": cy.tolist()}
+    for goalie in ("none", "agent2d"):
+        t = HalfFieldOffense(phase=5, goalie=goalie, n_worlds=8, seed=4, reward="shaped")
+        obs = t.reset().astype(np.float64)
+        rng = np.random.default_rng(4)
+        sums, rew = [float(obs.sum())], 0.0
+        for _ in range(300):
+            obs, r, status = t.step(rng.choice([0, 1, 3], 8), rng.uniform(ACTION_SET.bounds[0], ACTION_SET.bounds[1], (8, 6)))
+            sums.append(float(np.asarray(obs, np.float64).sum()))
+            rew += float(r.sum())
+            t.reset(status != core.IN_GAME)
+        out["features"][goalie] = {"obs_sums": sums, "reward_sum": rew}
+    return out
+
+
+def test_the_full_state_plays_bit_for_bit_as_before_the_partial_observation():
+    from pathlib import Path
+
+    # tests/data/hfo_full_state.json was written by this function at commit ce80f65, before perception.py existed
+    pinned = json.loads((Path(__file__).parent / "data" / "hfo_full_state.json").read_text())
+    now = _full_state_fingerprint()
+    for key, ep in pinned["episodes"].items():
+        assert now["episodes"][key] == ep, key
+    assert now["features"] == pinned["features"]
+
+
+def test_the_see_schedule_follows_the_view_width():
+    t = _placed(ball=(40.0, 0.0))
+    S = t.state
+    for width, interval in ((perception.VIEW_NARROW, 1), (perception.VIEW_NORMAL, 2), (perception.VIEW_WIDE, 3)):
+        S.view_width[0] = width
+        S.see_wait[0] = 0
+        sees = []
+        for _ in range(9):
+            perception.perceive(t.params, S, 0)
+            sees.append(int(S.see_wait[0] == 0))
+        assert sees == [int((k + 1) % interval == 0) for k in range(9)], (width, sees)
+
+
+def test_a_ball_behind_and_away_from_the_centre_is_found_by_the_search_flip():
+    t = _placed(ball=(35.0, 0.0), body=180.0)  # the striker faces the centre, where findBall first looks; the ball is behind
+    assert t.state.obs[0, BALL_VALID] == -1.0
+    for c in range(1, 30):
+        _dash(t)
+        if t.state.ball_count[0, 0] == 0:
+            break
+    assert t.state.ball_count[0, 0] == 0 and c > 3  # found after the first 3-cycle search the other way
+
+
+def test_the_world_model_knows_its_own_kicks_and_gates_the_goalies_velocity():
+    task = HalfFieldOffense(phase=6, goalie="agent2d", n_worlds=1, seed=3, observation="partial")
+    S, p, par = task.state, task.params, task._par[0]
+    G = core.N_BASIC_FEATURES
+    errors, gated = [], 0
+    for _ in range(30):
+        task.reset()
+        st = core.IN_GAME
+        while st == core.IN_GAME:
+            kind = core.hand_action(p, S, task.view, 0, par)
+            st = core.step_world(p, task.cfg, S, 0, kind, par)
+            if kind == core.KICK and S.last_ok[0] and S.ball_count[0, 1] > 0 and S.ball_count[0, 1] < perception.BALL_VEL_VALID:
+                errors.append(math.hypot(*(S.bel_ball_vel[0] - S.ball_vel[0])))  # velocity not seen: the kick's prediction
+            if st == core.IN_GAME and S.player_count[0, 1, 0] < perception.PLAYER_POS_VALID <= 30 and S.player_count[0, 1, 1] >= perception.PLAYER_VEL_VALID:
+                assert np.all(S.obs[0, G + 5: G + 8] == 0.0) and S.obs[0, G + 8] == 0.01
+                gated += 1
+    assert len(errors) > 5 and np.median(errors) < 0.15  # the kick's noise only, not the kick itself (about 1 m/cycle)
+    assert gated > 0

@@ -43,7 +43,14 @@ def test_the_game_log_reads_back(rep, tmp_path):
     goalie = log["players"][:, MAX_PLAYER]  # the right team's number 1
     assert np.allclose(striker[:, :2], rep.pos[:, 0], atol=6e-5) and np.allclose(goalie[:, :2], rep.pos[:, 1], atol=6e-5)
     assert np.allclose(striker[:, 5], rep.neck, atol=6e-4) and np.allclose(log["ball"][:, :2], rep.ball[:, :2], atol=6e-5)
+    assert np.allclose(striker[:, 4], rep.body[:, 0], atol=6e-4) and np.allclose(goalie[:, 4], rep.body[:, 1], atol=6e-4)
     assert not np.isnan(log["players"][:, :, 0]).any()  # all 22 slots on every line, the unused ones parked
+    assert (goalie[:, 6].astype(int) & 0x8).all()  # the goalie's state bit
+    shows = [ln for ln in (tmp_path / "s.rcg").read_text().splitlines() if ln.startswith("(show ")]
+    widths = [float(re.search(r"\(\(l 11\) .*? \(v h (\S+)\)", ln).group(1)) for ln in shows]
+    assert np.allclose(widths, rep.view_angle)
+    kicks = rep.kind == core.KICK
+    assert ((striker[kicks, 6].astype(int) & 0x6) != 0).all() and np.array_equal(striker[kicks, 6].astype(int) & 0x2 > 0, rep.kick_ok[kicks] == 1)
     assert len(log["messages"]) == rep.n_episodes and rep.ended[0] in log["messages"][0][1]
 
 

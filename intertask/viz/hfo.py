@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from intertask.envs.hfo import core
-from intertask.envs.hfo.perception import VIEW_WIDTH_FACTOR
+from intertask.envs.hfo.perception import VIEW_WIDTH_FACTOR, ball_lost
 from intertask.envs.hfo.phases import GOAL_HALF_WIDTH, GOAL_LINE_X, HALF_WIDTH
 
 STRIKER_COLOR = "#4f8fd8"
@@ -45,10 +45,12 @@ LINES = "#d8e8d8"
 CONE = "#f0e68c"
 PENALTY_X = GOAL_LINE_X - 16.5
 PENALTY_HALF_WIDTH = 20.16
+STATE_KICK_FAULT = 0x4  # rcssserver: a kick that missed the ball
+STATE_GOALIE = 0x8
 STRIKER_UNUM = 11
 GOALIE_UNUM = 1
 KIND_NAMES = ("dash", "turn", "tackle", "kick")
-_ARRAYS = ("time", "episode", "ep_cycle", "ball", "pos", "vel", "body", "stamina", "neck", "view_angle", "ball_seen", "kind", "durations", "status")
+_ARRAYS = ("time", "episode", "ep_cycle", "ball", "pos", "vel", "body", "stamina", "neck", "view_angle", "ball_seen", "kind", "kick_ok", "durations", "status")
 
 
 @dataclass
@@ -73,7 +75,8 @@ class HFOReplay:
     neck: np.ndarray  # (T,) the striker's neck off its body, degrees (0 on the full state)
     view_angle: np.ndarray  # (T,) the striker's view width, degrees
     ball_seen: np.ndarray  # (T,) 1 when the striker saw the ball in that cycle
-    kind: np.ndarray  # (T,) the striker's action that led to the frame (0 dash, 1 turn, 2 tackle, 3 kick), -1 at a start
+    kind: np.ndarray  # (T,) the striker's executed action that led to the frame (0 dash, 1 turn, 2 tackle, 3 kick), -1 at a start
+    kick_ok: np.ndarray  # (T,) 1 when that action was a kick that moved the ball
     durations: np.ndarray  # (E,) cycles
     status: np.ndarray  # (E,) how each episode ended (index into core.STATUS_NAMES)
     player_size: float = 0.3
@@ -150,7 +153,8 @@ def record_hfo(striker: str = "hand", phase: int = 5, goalie: str = "none", epis
 
         learner = PDDPG.from_file(striker, n_features=task.n_features)  # one-line ValueError for a wrong file
     S, p, par = task.state, task.params, task._par[0]
-    rows = {k: [] for k in ("episode", "ep_cycle", "ball", "pos", "vel", "body", "stamina", "neck", "view_angle", "ball_seen", "kind")}
+    names = ("episode", "ep_cycle", "ball", "pos", "vel", "body", "stamina", "neck", "view_angle", "ball_seen", "kind", "kick_ok")
+    rows = {k: [] for k in names}
     durations, status_list = [], []
 
     def frame(e, kind):
@@ -166,12 +170,15 @@ def record_hfo(striker: str = "hand", phase: int = 5, goalie: str = "none", epis
         rows["view_angle"].append(p.visible_angle * (VIEW_WIDTH_FACTOR[int(S.view_width[0])] if partial else 1.0))
         rows["ball_seen"].append(int(S.ball_count[0, 0] == 0) if partial else 1)
         rows["kind"].append(kind)
+        rows["kick_ok"].append(int(kind == core.KICK and bool(S.last_ok[0])))
 
     for e in range(int(episodes)):
         obs = task.reset()
         frame(e, -1)
         st = core.IN_GAME
         while st == core.IN_GAME:
+            # in the partial observation HFO's preprocess may turn to a lost ball instead: record what was executed
+            overridden = task.cfg.partial and bool(ball_lost(S, 0))
             if learner is not None:
                 k, pr, _ = learner.act(obs, explore=False)
                 kind = int(k[0])
@@ -181,7 +188,7 @@ def record_hfo(striker: str = "hand", phase: int = 5, goalie: str = "none", epis
             else:
                 kind = core.hand_action(p, S, task.view, 0, par) if striker == "hand" else core.random_action(S, 0, par)
                 st = core.step_world(p, task.cfg, S, 0, kind, par)
-            frame(e, int(kind))
+            frame(e, core.TURN if overridden else int(kind))
         durations.append(int(S.ep_cycle[0]))
         status_list.append(st)
     a = {k: np.asarray(v) for k, v in rows.items()}
@@ -190,7 +197,7 @@ def record_hfo(striker: str = "hand", phase: int = 5, goalie: str = "none", epis
         observation=observation, seed=int(seed), server=int(p.version), time=np.arange(a["episode"].shape[0], dtype=np.int64) + 1,
         durations=np.asarray(durations, dtype=np.int64), status=np.asarray(status_list, dtype=np.int64),
         player_size=p.player_size, ball_size=p.ball_size, kickable=p.kickable_margin + p.player_size + p.ball_size,
-        stamina_max=p.stamina_max, **{k: a[k] for k in ("episode", "ep_cycle", "ball", "pos", "vel", "body", "stamina", "neck", "view_angle", "ball_seen", "kind")},
+        stamina_max=p.stamina_max, **{k: a[k] for k in names},
     )
 
 
@@ -198,7 +205,10 @@ def record_hfo(striker: str = "hand", phase: int = 5, goalie: str = "none", epis
 
 
 def write_hfo_rcg(rep: HFOReplay, path) -> Path:
-    """A version 4 text game log: the striker as base_left 11, the goalie as base_right 1, the other slots parked."""
+    """A version 4 text game log: the striker as base_left 11, the goalie as base_right 1, the other slots parked.
+
+    The striker's command counts are its executed actions; the goalie's are not recorded (0).
+    """
     from intertask.viz.rcg import MAX_PLAYER, STATE_KICK, STATE_STAND, _ang, _disabled_player, _num
 
     path = Path(path)
@@ -225,7 +235,11 @@ def write_hfo_rcg(rep: HFOReplay, path) -> Path:
             players = []
             for i in range(rep.pos.shape[1]):
                 side, unum = ("l", STRIKER_UNUM) if i == 0 else ("r", GOALIE_UNUM)
-                state = STATE_STAND | (STATE_KICK if i == 0 and k == core.KICK else 0)
+                state = STATE_STAND
+                if i == 0 and k == core.KICK:
+                    state |= STATE_KICK if rep.kick_ok[t] else STATE_KICK_FAULT
+                if i == 1:
+                    state |= STATE_GOALIE
                 x, y = rep.pos[t, i]
                 vx, vy = rep.vel[t, i]
                 neck = rep.neck[t] if i == 0 else 0.0

@@ -43,7 +43,7 @@ from numba import njit
 from intertask._jit import kernel
 from intertask.envs.hfo.goalie import CATCH_CMD, GOALIE, goalie_command
 from intertask.envs.hfo.perception import (
-    BALL_RPOS_VALID, BALL_VEL_VALID, PLAYER_POS_VALID, SELF_POS_VALID, ball_lost, body_to_ball, look, perceive, reset_beliefs,
+    BALL_RPOS_VALID, BALL_VEL_VALID, PLAYER_POS_VALID, PLAYER_VEL_VALID, SELF_POS_VALID, ball_lost, body_to_ball, look, perceive, reset_beliefs,
 )
 from intertask.envs.hfo.phases import GOAL_HALF_WIDTH, GOAL_LINE_X, HALF_WIDTH
 from intertask.players.predict import CMD_DASH, CMD_KICK, CMD_NONE, CMD_TURN, View, ball_pred, hypot, player_model
@@ -149,6 +149,8 @@ class HFOState(NamedTuple):
     ball_count: np.ndarray  # (B, 2) int64: cycles since the ball's position, velocity were seen
     ball_seen_pos: np.ndarray  # (B, 2) where the ball was last seen
     ball_lost_count: np.ndarray  # (B,) int64: cycles without a sighting this episode (findBall's search clock)
+    ball_ever_seen: np.ndarray  # (B,) bool: the ball was seen this episode
+    own_kick: np.ndarray  # (B, 2) the striker's kick of the last cycle (its acceleration), which its world model adds
     bel_pos: np.ndarray  # (B, P, 2) estimates of the players (row 0: the striker itself)
     bel_vel: np.ndarray
     bel_body: np.ndarray  # (B, P)
@@ -167,7 +169,7 @@ def new_state(p, goalie: int, n_worlds: int, seed: int) -> HFOState:
         reward=np.zeros(B), obs=np.zeros((B, n_features(goalie))),
         goalie_mem=np.full((B, 3), -1000.0), info_age=np.zeros((B, P), dtype=np.int64),
         neck=np.zeros(B), view_width=np.zeros(B, dtype=np.int64), see_wait=np.zeros(B, dtype=np.int64), dir_count=np.zeros((B, 72), dtype=np.int64),
-        bel_ball_pos=np.zeros((B, 2)), bel_ball_vel=np.zeros((B, 2)), ball_count=np.zeros((B, 2), dtype=np.int64), ball_seen_pos=np.zeros((B, 2)), ball_lost_count=np.zeros(B, dtype=np.int64),
+        bel_ball_pos=np.zeros((B, 2)), bel_ball_vel=np.zeros((B, 2)), ball_count=np.zeros((B, 2), dtype=np.int64), ball_seen_pos=np.zeros((B, 2)), ball_lost_count=np.zeros(B, dtype=np.int64), ball_ever_seen=np.zeros(B, dtype=np.bool_), own_kick=np.zeros((B, 2)),
         bel_pos=np.zeros((B, P, 2)), bel_vel=np.zeros((B, P, 2)), bel_body=np.zeros((B, P)),
         player_count=np.zeros((B, P, 2), dtype=np.int64),
     )
@@ -283,9 +285,9 @@ def _write_features(p, cfg, S, b, ball_pos, ball_vel, pos, vel, body_of, self_va
     o[10] = _flag(near_player)
     o[11] = -1.0  # colliding with a post: the world has no posts
     o[12] = _flag(ball_valid and d_ball <= p.kickable_margin + p.player_size + p.ball_size)
-    if self_valid:  # HFO: landmarks need the own position
-        for k in range(_LANDMARKS.shape[0]):
-            _landmark(o, 13 + 3 * k, sx, sy, body, _LANDMARKS[k, 0], _LANDMARKS[k, 1])
+    for k in range(_LANDMARKS.shape[0]):  # HFO zeroes these only for an own position never localised (not modelled)
+        _landmark(o, 13 + 3 * k, sx, sy, body, _LANDMARKS[k, 0], _LANDMARKS[k, 1])
+    if self_valid:  # HFO: the out-of-bounds distances need a valid own position
         o[46] = _proximity(sx, GOAL_LINE_X)  # out-of-bounds left
         o[47] = _proximity(GOAL_LINE_X - sx, GOAL_LINE_X)  # right
         o[48] = _proximity(HALF_WIDTH + sy, 2.0 * HALF_WIDTH)  # top
@@ -311,8 +313,9 @@ def _write_features(p, cfg, S, b, ball_pos, ball_vel, pos, vel, body_of, self_va
             gspeed = math.sqrt(gvx * gvx + gvy * gvy)
             _landmark(o, i, sx, sy, body, gx, gy)
             _angle(o, i + 3, body_of[b, 1])
-            o[i + 5] = _norm(gspeed, 0.0, PLAYER_SPEED_MAX)
-            _angle(o, i + 6, math.atan2(gvy, gvx) * RAD if gspeed > 0.0 else 0.0)
+            if not cfg.partial or S.player_count[b, 1, 1] < PLAYER_VEL_VALID:  # HFO: speed and direction only with a valid velocity
+                o[i + 5] = _norm(gspeed, 0.0, PLAYER_SPEED_MAX)
+                _angle(o, i + 6, math.atan2(gvy, gvx) * RAD if gspeed > 0.0 else 0.0)
             o[i + 8] = GOALIE_UNUM / 100.0
         else:
             o[i + 8] = -1.0

@@ -31,9 +31,9 @@ not controlled by the learner.  In HFO that layer is agent2d's world model
   more than 120 degrees off the next body direction, normal when the ball
   and the goalie are both far (goalie > 5 m and ball > 10 m from the ball and
   striker), otherwise narrow (``View_Synch`` in synch_see mode).  The
-  distance is to the ball where the striker first reaches it
+  distance is to the ball where the striker or the goalie first reaches it
   (:func:`_reach_cycle`, a straight run at full speed, for librcsc's
-  intercept table).
+  intercept table), the striker's kick of this cycle included.
 * **The neck** (librcsc ``Neck_TurnToBallOrScan`` with its default count
   threshold 0, which HFO's ``Agent::actionImpl`` sets after every action):
   scan when the ball was seen this cycle or lies beyond the neck's reach
@@ -127,13 +127,6 @@ def _visible(p, S, b, face, half, x, y):
 
 
 @kernel
-def _sector(deg):
-    """The direction grid's sector of a global direction (degrees)."""
-    k = int(math.floor((normalize_angle(deg) + 180.0) / DIR_STEP))
-    return min(max(k, 0), DIR_SECTORS - 1)
-
-
-@kernel
 def reset_beliefs(p, S, b):
     """A new episode: nothing is known yet, the neck straight, the view narrow; then the first see."""
     S.neck[b] = 0.0
@@ -153,6 +146,9 @@ def reset_beliefs(p, S, b):
         S.dir_count[b, k] = NEVER
     S.see_wait[b] = 0
     S.ball_lost_count[b] = 0
+    S.ball_ever_seen[b] = False
+    S.own_kick[b, 0] = 0.0
+    S.own_kick[b, 1] = 0.0
     _sense_and_see(p, S, b, True)
 
 
@@ -196,7 +192,18 @@ def _sense_and_see(p, S, b, see):
         for k in range(DIR_SECTORS):
             if abs(normalize_angle((k + 0.5) * DIR_STEP - 180.0 - face)) < half:
                 S.dir_count[b, k] = 0
-    # the ball
+    # the ball: first what the client knows of last cycle's own kick (BallObject::update), then the see
+    if S.ball_count[b, 1] < BALL_VEL_VALID:
+        kvx = S.bel_ball_vel[b, 0] + S.own_kick[b, 0]
+        kvy = S.bel_ball_vel[b, 1] + S.own_kick[b, 1]
+        sp = hypot(kvx, kvy)
+        if sp > p.ball_speed_max:
+            kvx *= p.ball_speed_max / sp
+            kvy *= p.ball_speed_max / sp
+        S.bel_ball_vel[b, 0] = kvx
+        S.bel_ball_vel[b, 1] = kvy
+    S.own_kick[b, 0] = 0.0
+    S.own_kick[b, 1] = 0.0
     seen = _visible(p, S, b, face, half, S.ball_pos[b, 0], S.ball_pos[b, 1]) if see else 0
     if seen > 0:
         x, y, info, bvx, bvy = _observe(p, S, b, 0, S.ball_pos[b, 0], S.ball_pos[b, 1], S.ball_vel[b, 0], S.ball_vel[b, 1], face, my_vx, my_vy)
@@ -204,6 +211,7 @@ def _sense_and_see(p, S, b, see):
         S.bel_ball_pos[b, 1] = y
         S.ball_seen_pos[b, 0] = x
         S.ball_seen_pos[b, 1] = y
+        S.ball_ever_seen[b] = True
         S.ball_count[b, 0] = 0
         S.ball_lost_count[b] = 0
         if info and seen == 1:
@@ -262,7 +270,7 @@ def _find_ball_face(S, b):
     """Bhv_ScanField::findBall's face direction: the last sighting (or the centre), reversed every other 3 cycles."""
     mx = S.bel_pos[b, 0, 0] + S.bel_vel[b, 0, 0]
     my = S.bel_pos[b, 0, 1] + S.bel_vel[b, 0, 1]
-    if S.ball_count[b, 0] < NEVER:
+    if S.ball_ever_seen[b]:
         face = uva_dir(S.ball_seen_pos[b, 0] - mx, S.ball_seen_pos[b, 1] - my)
     else:
         face = uva_dir(-mx, -my)
@@ -274,8 +282,9 @@ def _find_ball_face(S, b):
 @kernel
 def body_to_ball(p, S, b):
     """The preprocess's turn moment (at most 180): to the ball's estimate, or findBall's direction once it is not valid."""
-    if S.ball_count[b, 0] < BALL_POS_VALID:
-        target = uva_dir(S.bel_ball_pos[b, 0] - S.bel_pos[b, 0, 0], S.bel_ball_pos[b, 1] - S.bel_pos[b, 0, 1])
+    if S.ball_count[b, 0] < BALL_POS_VALID:  # Bhv_NeckBodyToPoint: from the next own position to the ball's next
+        target = uva_dir(S.bel_ball_pos[b, 0] + S.bel_ball_vel[b, 0] - S.bel_pos[b, 0, 0] - S.bel_vel[b, 0, 0],
+                         S.bel_ball_pos[b, 1] + S.bel_ball_vel[b, 1] - S.bel_pos[b, 0, 1] - S.bel_vel[b, 0, 1])
     elif S.see_wait[b] > 0:
         return 0.0  # findBall: no see since the last decision
     else:
@@ -330,6 +339,8 @@ def look(p, S, b):
     nsx = S.pos[b, 0, 0] + S.vel[b, 0, 0] + S.acc[b, 0, 0]
     nsy = S.pos[b, 0, 1] + S.vel[b, 0, 1] + S.acc[b, 0, 1]
     body = S.body[b, 0]
+    S.own_kick[b, 0] = S.ball_acc[b, 0]  # this cycle's kick (the goalie's comes later): the world model adds it next cycle
+    S.own_kick[b, 1] = S.ball_acc[b, 1]
     ball_valid = S.ball_count[b, 0] < BALL_POS_VALID
     # the ball next cycle as the client predicts it: its estimate rolled on, plus its own kick
     nbx = S.bel_ball_pos[b, 0] + S.bel_ball_vel[b, 0] + S.ball_acc[b, 0]
@@ -339,8 +350,15 @@ def look(p, S, b):
     if not ball_valid:
         width = VIEW_WIDE
     else:
-        n, rx, ry = _reach_cycle(p, S.bel_pos[b, 0, 0], S.bel_pos[b, 0, 1], S.bel_ball_pos[b, 0], S.bel_ball_pos[b, 1],
-                                 S.bel_ball_vel[b, 0], S.bel_ball_vel[b, 1])
+        # the ball where the first player reaches it (the striker or the goalie; librcsc's intercept table), own kick included
+        bvx0 = S.bel_ball_vel[b, 0] + S.ball_acc[b, 0]
+        bvy0 = S.bel_ball_vel[b, 1] + S.ball_acc[b, 1]
+        n, rx, ry = _reach_cycle(p, S.bel_pos[b, 0, 0], S.bel_pos[b, 0, 1], S.bel_ball_pos[b, 0], S.bel_ball_pos[b, 1], bvx0, bvy0)
+        for i in range(1, S.pos.shape[1]):
+            if S.player_count[b, i, 0] < PLAYER_POS_VALID:
+                m, gx, gy = _reach_cycle(p, S.bel_pos[b, i, 0], S.bel_pos[b, i, 1], S.bel_ball_pos[b, 0], S.bel_ball_pos[b, 1], bvx0, bvy0)
+                if m < n:
+                    n, rx, ry = m, gx, gy
         reach_dist = hypot(rx - nsx, ry - nsy)
         ball_angle = abs(normalize_angle(uva_dir(nbx - nsx, nby - nsy) - body))
         goalie_ball = 1000.0
