@@ -319,6 +319,9 @@ def test_the_table4_curriculum_is_seed_004s_defended_schedule():
            (9, "agent2d", 0.75, "shaped"), (10, "agent2d", 1.0, "shaped")])
     assert [(a.name, a.advance) for a in s.agents] == [("Agent5", "goal_rate"), ("Agent6", "goal_rate"), ("Agent7", "iterations"), ("Agent8", "iterations")]
     assert load_curriculum("experiments/seed004_table4.toml", quick=True).label.startswith("QUICK")
+    u = load_curriculum("experiments/seed004_table4_unshaped.toml")  # Figure 2c: the same schedule, no shaping
+    assert [(p.phase, p.goalie, p.capacity) for p in u.phases] == [(p.phase, p.goalie, p.capacity) for p in s.phases]
+    assert {p.reward for p in u.phases} == {"sparse"} and u.agents == s.agents and u.name != s.name
 
 
 def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, capsys):
