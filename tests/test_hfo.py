@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -346,3 +348,37 @@ def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, c
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["hfo", "report", str(tmp_path)]) != 0  # no agent folder there: one line
     assert "holds no agent's progress.json" in capsys.readouterr().err
+
+
+def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path):
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 900\ncheckpoint_every = 300\n'
+                    '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
+                    '[[phase]]\nphase = 1\nthreshold = 1.0\n[[phase]]\nphase = 2\nthreshold = 1.0\n'
+                    '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
+    s = load_curriculum(spec)
+    whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
+
+    class Killed(Exception):
+        pass
+
+    seen = []
+
+    def kill_in_phase_2(m):
+        seen.append(m)
+        if m.startswith("A phase 2:") and (tmp_path / "cut" / "A" / "phase2.partial.npz").is_file():
+            raise Killed  # after phase 2's first checkpoint
+
+    with pytest.raises(Killed):
+        run_curriculum(s, 0, tmp_path / "cut", log=kill_in_phase_2)
+    saved = json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
+    assert [p["phase"] for p in saved["phases"]] == [1] and saved["current"]["phase"] == 2
+    lines = []
+    resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
+    assert any(m.startswith("A: resuming phase 2 at ") for m in lines)
+    strip = lambda ph: {k: v for k, v in ph.items() if k != "wall_s"}  # noqa: E731
+    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]  # the replay never wrapped: identical
+    assert not (tmp_path / "cut" / "A" / "phase2.partial.npz").exists()
+    assert "current" not in json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())

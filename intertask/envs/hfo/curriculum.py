@@ -30,7 +30,13 @@ A phase ends (:class:`PhaseTrainer`):
 ``iteration_unit = "update"`` it is one minibatch update (the authors' code).
 Both counts are logged at every evaluation.  The learner is saved after every
 phase (``phase<k>.npz``, replay included) and ``progress.json`` records the
-phases done, so a killed run resumes after its last saved phase.
+phases done; a phase in progress is saved every ``checkpoint_every``
+iterations (100,000; at the first evaluation after, as ``phase<k>.partial.npz``
+and the trainer's counters, evaluations and world generators under
+``"current"`` in ``progress.json``), so a killed run resumes from its last
+checkpoint.  The resumed phase draws the same numbers as an unbroken one
+would, except where the replay memory had wrapped: it is reloaded oldest
+first, so its sampled indices name other transitions.
 
 This runs the phases itself rather than through the experiment harness's
 trial, which knows one source and one target: a curriculum of two to ten
@@ -55,6 +61,7 @@ _TOP_KEYS = {"curriculum", "learner", "phase", "agent", "quick"}
 _CURRICULUM_KEYS = {
     "name", "label", "experiment", "iteration_unit", "threshold", "final_threshold", "eval_every", "eval_episodes",
     "phase_iterations", "max_phase_iterations", "server", "y_reading", "max_cycles", "untouched_time", "base_seed",
+    "checkpoint_every",
 }
 _PHASE_KEYS = {"phase", "goalie", "reward", "observation", "capacity", "threshold"}
 _AGENT_KEYS = {"name", "advance", "seed"}
@@ -96,6 +103,7 @@ class CurriculumSpec:
     max_cycles: int = 500
     untouched_time: int = 0
     base_seed: int = 0
+    checkpoint_every: int = 100_000  # save the phase in progress every this many iterations (0: only at phase ends)
 
     def task_options(self) -> dict:
         return {"server": self.server, "y_reading": self.y_reading, "max_cycles": self.max_cycles, "untouched_time": self.untouched_time}
@@ -215,6 +223,19 @@ class PhaseTrainer:
     def __len__(self):
         return len(self.scores)
 
+    def state(self) -> dict:
+        """Everything but the learner that a phase in progress needs to go on after a restart (JSON)."""
+        return {"steps": self.steps, "updates": self.updates, "n_episodes": self.n_episodes, "scores": self.scores,
+                "times": self.times, "rows": self.rows, "next_eval": self._next_eval,
+                "task_rng": self.task.state.rng.tolist(), "eval_rng": self.eval_task.state.rng.tolist()}
+
+    def restore(self, d: dict) -> None:
+        self.steps, self.updates, self.n_episodes = d["steps"], d["updates"], d["n_episodes"]
+        self.scores, self.times, self.rows = list(d["scores"]), list(d["times"]), list(d["rows"])
+        self._next_eval = d["next_eval"]
+        self.task.state.rng[:] = np.asarray(d["task_rng"], dtype=self.task.state.rng.dtype)
+        self.eval_task.state.rng[:] = np.asarray(d["eval_rng"], dtype=self.eval_task.state.rng.dtype)
+
     @property
     def time(self) -> float:
         return float(self.steps if self.iteration_unit == "step" else self.updates)
@@ -273,6 +294,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
         if progress["phases"]:
             learner = PDDPG.from_file(out / f"phase{progress['phases'][-1]['phase']}.npz")
             log(f"{a.name}: resuming after phase {progress['phases'][-1]['phase']}")
+    current = progress.pop("current", None)  # a phase in progress, checkpointed (see checkpoint_every)
     cum_steps = sum(p["steps"] for p in progress["phases"])
     cum_updates = sum(p["updates"] for p in progress["phases"])
     done = len(progress["phases"])
@@ -284,21 +306,37 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif learner.n_features != task.n_features:
             raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
+        partial = out / f"phase{ph.phase}.partial.npz" if out is not None else None
+        wall0 = 0.0
+        if current is not None and current.get("phase_index") == i and partial is not None and partial.is_file():
+            learner = PDDPG.from_file(partial, n_features=task.n_features)
         tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
+        if current is not None and current.get("phase_index") == i and partial is not None and partial.is_file():
+            tr.restore(current["trainer"])
+            wall0 = current["wall_s"]
+            log(f"{a.name}: resuming phase {ph.phase} at {tr.steps:,} steps")
+        current = None
         last = i == len(spec.phases) - 1
         target = ph.threshold if ph.threshold is not None else (spec.final_threshold if last else spec.threshold)
-        t0 = time.perf_counter()
+        t0 = time.perf_counter() - wall0
+        next_checkpoint = [tr.time + spec.checkpoint_every]
 
-        def progress_line(row, ph=ph, t0=t0, target=target):
-            """One line per greedy evaluation, so a long phase shows how it goes; stop at the target when advancing on it."""
+        def progress_line(row, ph=ph, i=i, t0=t0, target=target, tr=tr, partial=partial, next_checkpoint=next_checkpoint):
+            """After each greedy evaluation: a line, a checkpoint when one is due, and whether to stop (the target reached)."""
             log(f"{a.name} phase {ph.phase}: {row['steps']:,} steps, {row['updates']:,} updates, {row['episodes']:,} episodes, "
                 f"greedy goal rate {row['goal_rate']:.2f} ({time.perf_counter() - t0:.0f} s)")
-            return a.advance == "goal_rate" and row["goal_rate"] >= target
+            reached = a.advance == "goal_rate" and row["goal_rate"] >= target
+            if partial is not None and spec.checkpoint_every > 0 and tr.time >= next_checkpoint[0] and not reached:
+                next_checkpoint[0] = tr.time + spec.checkpoint_every
+                tr.learner.save(partial)  # weights, Adam, replay, counters and RNGs; then the trainer's state
+                (out / "progress.json").write_text(json.dumps({**progress, "current": {
+                    "phase_index": i, "phase": ph.phase, "wall_s": round(time.perf_counter() - t0, 1), "trainer": tr.state()}}, indent=1))
+            return reached
 
         if a.advance == "goal_rate":
-            tr.run(time=spec.max_phase_iterations, stop=progress_line)
+            tr.run(time=spec.max_phase_iterations - tr.time, stop=progress_line)
         else:
-            tr.run(time=min(spec.phase_iterations, spec.max_phase_iterations), stop=progress_line)
+            tr.run(time=min(spec.phase_iterations, spec.max_phase_iterations) - tr.time, stop=progress_line)
         reached = bool(tr.scores) and max(tr.scores) >= target
         first = next((t for s_, t in zip(tr.scores, tr.times) if s_ >= target), None)
         rec = {
@@ -316,6 +354,8 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
             out.mkdir(parents=True, exist_ok=True)
             learner.save(out / f"phase{ph.phase}.npz")
             (out / "progress.json").write_text(json.dumps(progress, indent=1))
+            if partial.is_file():
+                partial.unlink()
     return progress
 
 
