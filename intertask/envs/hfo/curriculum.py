@@ -302,16 +302,17 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
         if i < done:
             continue
         task = phase_task(spec, ph, seed * 100 + ph.phase)
-        if learner is None:
+        partial = out / f"phase{ph.phase}.partial.npz" if out is not None else None
+        resume = current is not None and current.get("phase_index") == i and partial is not None and partial.is_file()
+        if resume:
+            learner = PDDPG.from_file(partial, n_features=task.n_features)
+        elif learner is None:
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif learner.n_features != task.n_features:
             raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
-        partial = out / f"phase{ph.phase}.partial.npz" if out is not None else None
-        wall0 = 0.0
-        if current is not None and current.get("phase_index") == i and partial is not None and partial.is_file():
-            learner = PDDPG.from_file(partial, n_features=task.n_features)
         tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
-        if current is not None and current.get("phase_index") == i and partial is not None and partial.is_file():
+        wall0 = 0.0
+        if resume:
             tr.restore(current["trainer"])
             wall0 = current["wall_s"]
             log(f"{a.name}: resuming phase {ph.phase} at {tr.steps:,} steps")

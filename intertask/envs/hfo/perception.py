@@ -89,7 +89,6 @@ from intertask.players.predict import hypot, uva_dir
 from intertask.sim.rcss.geometry import DEG, normalize_angle
 
 VIEW_NARROW, VIEW_NORMAL, VIEW_WIDE = 0, 1, 2
-VIEW_NAMES = ("narrow", "normal", "wide")
 SEE_INTERVAL = (1, 2, 3)  # cycles between sees, synch_see mode, by view width
 VIEW_WIDTH_FACTOR = (2.0 / 3.0, 4.0 / 3.0, 2.0)  # view width / visible_angle in synch_see mode
 MAX_NECK_ANGLE = 90.0  # rcssserver maxneckang / -minneckang
