@@ -211,3 +211,26 @@ def write_gif(replay, path, fps: float = 10.0, every: int = 1, pixels: int = 400
     finally:
         p.close()
     return path
+
+
+def write_frames_gif(fig, path, fps: float, n_frames: int, every: int, draw) -> Path:
+    """Write ``fig`` as an animated GIF: ``draw(i)`` adds frame ``i``'s artists and returns them (removed after grabbing).
+
+    Shared by the replays that redraw their moving parts each frame (MSL skills, HFO); closes ``fig``.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import PillowWriter
+
+    writer = PillowWriter(fps=fps)
+    path = Path(path)
+    try:
+        writer.setup(fig, str(path), dpi=fig.dpi)
+        for i in range(0, n_frames, int(every)):
+            artists = draw(i)
+            writer.grab_frame(facecolor=fig.get_facecolor())
+            for a in artists:
+                a.remove()
+        writer.finish()
+    finally:
+        plt.close(fig)
+    return path

@@ -328,27 +328,14 @@ def write_hfo_png(rep: HFOReplay, path, frame: int | None = None, pixels: int = 
 
 def write_hfo_gif(rep: HFOReplay, path, every: int = 1, pixels: int = 400, trail: int = 20) -> Path:
     """An animated GIF in real time (10 cycles a second; ``every=k`` keeps every k-th frame and plays k times faster)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import PillowWriter
+    from intertask.viz.draw import write_frames_gif
 
     if not (isinstance(every, (int, np.integer)) and every >= 1):
         raise ValueError(f"every must be a positive integer, got {every!r}")
     if rep.n_frames == 0:
         raise ValueError("the replay has no frames")
     fig, ax = _figure(rep, pixels)
-    writer = PillowWriter(fps=10.0)
-    path = Path(path)
-    try:
-        writer.setup(fig, str(path), dpi=fig.dpi)
-        for i in range(0, rep.n_frames, int(every)):
-            arts = _draw_frame(ax, rep, i, trail)
-            writer.grab_frame(facecolor=fig.get_facecolor())
-            for a in arts:
-                a.remove()
-        writer.finish()
-    finally:
-        plt.close(fig)
-    return path
+    return write_frames_gif(fig, path, 10.0, rep.n_frames, every, lambda i: _draw_frame(ax, rep, i, trail))
 
 
 # --------------------------------------------------------------------------- HTML

@@ -168,25 +168,12 @@ def write_skill_png(rep: SkillReplay, path, frame: int | None = None, pixels: in
 
 def write_skill_gif(rep: SkillReplay, path, every: int = 1, pixels: int = 400, trail: int = 30) -> Path:
     """An animated GIF in real time (one frame per 33 ms cycle; ``every=k`` keeps every k-th and plays k times faster)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import PillowWriter
+    from intertask.viz.draw import write_frames_gif
 
     if not (isinstance(every, (int, np.integer)) and every >= 1):
         raise ValueError(f"every must be a positive integer, got {every!r}")
     fig, ax = _figure(rep, pixels)
-    writer = PillowWriter(fps=1.0 / rep.cycle_s)
-    path = Path(path)
-    try:
-        writer.setup(fig, str(path), dpi=fig.dpi)
-        for i in range(0, rep.n_frames, int(every)):
-            artists = _draw_frame(ax, rep, i, trail)
-            writer.grab_frame(facecolor=fig.get_facecolor())
-            for a in artists:
-                a.remove()
-        writer.finish()
-    finally:
-        plt.close(fig)
-    return path
+    return write_frames_gif(fig, path, 1.0 / rep.cycle_s, rep.n_frames, every, lambda i: _draw_frame(ax, rep, i, trail))
 
 
 # --------------------------------------------------------------------------- HTML
