@@ -63,7 +63,7 @@ def test_save_load_and_the_pictures(rep, tmp_path):
     with Image.open(write_hfo_gif(rep, tmp_path / "r.gif", every=9, pixels=160)) as im:
         assert im.n_frames == len(range(0, rep.n_frames, 9))
     page = write_hfo_html(rep, tmp_path / "r.html").read_text()
-    data = json.loads(re.search(r"const R = (\{.*?\}), F = R.field;\n", page).group(1))
+    data = json.loads(re.search(r"const R = (\{.*?\});\n", page).group(1))
     assert len(data["ball"]) == rep.n_frames and data["ended"] == rep.ended and data["partial"]
     with pytest.raises(ValueError, match=f"frame must be in 0..{rep.n_frames - 1}"):
         write_hfo_png(rep, tmp_path / "x.png", frame=rep.n_frames)

@@ -254,20 +254,35 @@ def test_controls_change_the_shown_cycle(page):
     assert b.errors() == []
 
 
-def test_the_hfo_page_plays_and_draws_without_errors(tmp_path):
-    from intertask.viz.hfo import record_hfo, write_hfo_html
-
-    rep = record_hfo("hand", phase=6, goalie="agent2d", observation="partial", episodes=1, seed=0)
-    path = write_hfo_html(rep, tmp_path / "hfo.html")
+def _plays_and_draws(path, handle):
     b = Browser()
     try:
         b.call("Page.navigate", session=True, url=path.resolve().as_uri())
         b.wait_for("Page.loadEventFired")
-        f0, h0 = b.js("window.hfoReplay.frame"), _canvas_hash(b)
+        f0, h0 = b.js(f"window.{handle}.frame"), _canvas_hash(b)
         time.sleep(1.0)
-        f1, h1 = b.js("window.hfoReplay.frame"), _canvas_hash(b)
-        assert f1 > f0 and h1 != h0, "the HFO player does not advance or draw"
-        assert b.js("document.getElementById('status').textContent").startswith("episode 1 (")
+        f1, h1 = b.js(f"window.{handle}.frame"), _canvas_hash(b)
+        assert f1 > f0 and h1 != h0, "the player does not advance or draw"
+        status = b.js("document.getElementById('status').textContent")
+        b.click("#play")  # pause: the frame stays
+        f2 = b.js(f"window.{handle}.frame")
+        time.sleep(0.5)
+        assert b.js(f"window.{handle}.frame") == f2 and b.js(f"window.{handle}.playing") is False
         assert b.errors() == []
+        return status
     finally:
         b.close()
+
+
+def test_the_hfo_page_plays_and_draws_without_errors(tmp_path):
+    from intertask.viz.hfo import record_hfo, write_hfo_html
+
+    rep = record_hfo("hand", phase=6, goalie="agent2d", observation="partial", episodes=1, seed=0)
+    assert _plays_and_draws(write_hfo_html(rep, tmp_path / "hfo.html"), "hfoReplay").startswith("episode 1 (")
+
+
+def test_the_msl_page_plays_and_draws_without_errors(tmp_path):
+    from intertask.viz.msl import record_skill, write_skill_html
+
+    rep = record_skill("dribble", "hand", episodes=1, seed=0)
+    assert _plays_and_draws(write_skill_html(rep, tmp_path / "msl.html"), "mslReplay").startswith("frame ")

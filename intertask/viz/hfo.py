@@ -24,7 +24,6 @@ view width each side).  The game log is rcssserver's text format version 4
 
 from __future__ import annotations
 
-import html as _html
 import json
 import math
 from dataclasses import dataclass, field, fields
@@ -340,28 +339,10 @@ def write_hfo_gif(rep: HFOReplay, path, every: int = 1, pixels: int = 400, trail
 
 # --------------------------------------------------------------------------- HTML
 
-_PAGE = r"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>@@TITLE@@</title>
-<style>
- body { margin: 0; background: #1d2a1d; color: #eef2ee; font: 14px/1.4 system-ui, sans-serif; }
- main { max-width: 640px; margin: 0 auto; padding: 12px; }
- canvas { width: 100%; height: auto; background: @@GROUND@@; border-radius: 6px; }
- button, input { font: inherit; }
-</style></head>
-<body><main>
-<h1 style="font-size:15px">@@TITLE@@</h1>
-<canvas id="field" width="560" height="680"></canvas>
-<div><button id="play">pause</button> <input id="seek" type="range" min="0" value="0" style="width:60%"> <span id="status"></span></div>
-</main>
-<script>
-const R = @@DATA@@, F = R.field;
-const cv = document.getElementById("field"), g = cv.getContext("2d");
-const seek = document.getElementById("seek"), status = document.getElementById("status"), btn = document.getElementById("play");
-const n = R.ball.length; seek.max = n - 1;
+_DRAW_JS = r"""const F = R.field, n = R.ball.length;
 const x0 = -2, x1 = F.goal_x + 3.5, y0 = -F.half_width - 2, y1 = F.half_width + 2;
 const sc = cv.width / (x1 - x0);
 const px = x => (x - x0) * sc, py = y => (y - y0) * sc;  // the server's y points down, as on the canvas
-const state = { frame: 0, playing: true, drawn: 0 };
 function field() {
   g.strokeStyle = "@@LINES@@"; g.lineWidth = 1;
   g.strokeRect(px(0), py(-F.half_width), F.goal_x * sc, 2 * F.half_width * sc);
@@ -390,13 +371,7 @@ function draw(i) {
   disc(R.ball[i][0], R.ball[i][1], 0.4, R.seen[i] ? "@@BALL@@" : "@@UNSEEN@@");
   const e = R.episode[i], k = R.kind[i];
   status.textContent = `episode ${e + 1} (${R.ended[e]}), cycle ${R.ep_cycle[i]}` + (k >= 0 ? `, ${R.kinds[k]}` : "");
-  seek.value = i; state.frame = i; state.drawn++;
 }
-btn.onclick = () => { state.playing = !state.playing; btn.textContent = state.playing ? "pause" : "play"; };
-seek.oninput = () => draw(+seek.value);
-setInterval(() => { if (state.playing) draw((state.frame + 1) % n); }, 100);
-window.hfoReplay = state; draw(0);
-</script></body></html>
 """
 
 
@@ -404,10 +379,11 @@ def write_hfo_html(rep: HFOReplay, path) -> Path:
     """A self-contained page (no network) that plays the replay in real time, with pause and a seek bar."""
     if rep.n_frames == 0:
         raise ValueError("the replay has no frames")
-    page = _PAGE.replace("@@DATA@@", json.dumps(rep.to_dict()).replace("</", "<\\/")).replace("@@TITLE@@", _html.escape(rep.title()))
-    for key, val in (("GROUND", GROUND), ("LINES", LINES), ("BALL", BALL_SEEN), ("UNSEEN", BALL_UNSEEN), ("CONE", CONE),
-                     ("STRIKER", STRIKER_COLOR), ("GOALIE", GOALIE_COLOR)):
-        page = page.replace(f"@@{key}@@", val)
+    from intertask.viz.html import canvas_player_page
+
+    colors = {"LINES": LINES, "BALL": BALL_SEEN, "UNSEEN": BALL_UNSEEN, "CONE": CONE, "STRIKER": STRIKER_COLOR, "GOALIE": GOALIE_COLOR}
+    page = canvas_player_page(rep.title(), rep.to_dict(), _DRAW_JS, width=560, height=680, max_width=640, ground=GROUND,
+                              frame_ms=100, handle="hfoReplay", colors=colors)
     path = Path(path)
     path.write_text(page)
     return path

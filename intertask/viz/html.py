@@ -1,4 +1,8 @@
-"""A single self-contained HTML page that plays a Keepaway replay in a browser.
+"""Self-contained HTML pages that play replays in a browser: Keepaway's, and a small canvas player.
+
+The small player (:func:`canvas_player_page`: a canvas, play/pause, a seek
+bar) serves the MSL skill and HFO replays, each with its own drawing code.
+The rest of this docstring is the Keepaway page.
 
 The page needs no network: the replay is embedded as JSON and the player is
 inline JavaScript and CSS drawing on a ``<canvas>``.  It shows the region,
@@ -216,3 +220,59 @@ def write_html(replay, path, title: str | None = None, autoplay: bool = True) ->
     path = Path(path)
     path.write_text(html_page(replay, title, autoplay), encoding="utf-8")
     return path
+
+
+# --------------------------------------------------------------------------- the small canvas player
+
+# The MSL skill and HFO replays share this page: a canvas, play/pause and a
+# seek bar.  Each brings its own drawing code, which defines ``n`` (the number
+# of frames) and ``draw(i)`` and may use ``R`` (the data), ``cv``, ``g`` (the
+# canvas and its context) and ``status`` (the status line).
+_CANVAS_PAGE = r"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>@@TITLE@@</title>
+<style>
+ body { margin: 0; background: #1d2a1d; color: #eef2ee; font: 14px/1.4 system-ui, sans-serif; }
+ main { max-width: @@MAX_WIDTH@@px; margin: 0 auto; padding: 12px; }
+ canvas { width: 100%; height: auto; background: @@GROUND@@; border-radius: 6px; }
+ button, input { font: inherit; }
+</style></head>
+<body><main>
+<h1 style="font-size:15px">@@TITLE@@</h1>
+<canvas id="field" width="@@WIDTH@@" height="@@HEIGHT@@"></canvas>
+<div><button id="play">pause</button> <input id="seek" type="range" min="0" value="0" style="width:60%"> <span id="status"></span></div>
+</main>
+<script>
+const R = @@DATA@@;
+const cv = document.getElementById("field"), g = cv.getContext("2d");
+const seek = document.getElementById("seek"), status = document.getElementById("status"), btn = document.getElementById("play");
+const state = { frame: 0, playing: true, drawn: 0 };
+@@DRAW@@
+seek.max = n - 1;
+function show(i) { draw(i); seek.value = i; state.frame = i; state.drawn++; }
+btn.onclick = () => { state.playing = !state.playing; btn.textContent = state.playing ? "pause" : "play"; };
+seek.oninput = () => show(+seek.value);
+setInterval(() => { if (state.playing) show((state.frame + 1) % n); }, @@FRAME_MS@@);
+window.@@HANDLE@@ = state; show(0);
+</script></body></html>
+"""
+
+
+def canvas_player_page(title: str, data: dict, draw_js: str, *, width: int, height: int, max_width: int,
+                       ground: str, frame_ms: float, handle: str, colors: dict[str, str]) -> str:
+    """A self-contained page (no network) that plays ``data`` with ``draw_js`` in real time.
+
+    ``draw_js`` defines ``n`` and ``draw(i)``; each ``@@KEY@@`` in it is
+    replaced by ``colors[KEY]``.  The page exposes ``window.<handle>`` with
+    ``frame``, ``playing`` and ``drawn`` for scripts and tests.
+    """
+    for key, val in colors.items():
+        draw_js = draw_js.replace(f"@@{key}@@", val)
+    subs = {"@@TITLE@@": _html.escape(title), "@@MAX_WIDTH@@": str(max_width), "@@GROUND@@": ground,
+            "@@WIDTH@@": str(width), "@@HEIGHT@@": str(height), "@@FRAME_MS@@": f"{frame_ms:g}",
+            "@@HANDLE@@": handle, "@@DRAW@@": draw_js}
+    page = _CANVAS_PAGE
+    for key, val in subs.items():
+        page = page.replace(key, val)
+    text = json.dumps(data, separators=(",", ":"))
+    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")  # nothing in the JSON can close the script
+    return page.replace("@@DATA@@", text)  # last: the data may contain anything

@@ -18,8 +18,6 @@ Receive has no target: the ball's path is the pass.
 
 from __future__ import annotations
 
-import html as _html
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -178,30 +176,12 @@ def write_skill_gif(rep: SkillReplay, path, every: int = 1, pixels: int = 400, t
 
 # --------------------------------------------------------------------------- HTML
 
-_PAGE = r"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>@@TITLE@@</title>
-<style>
- body { margin: 0; background: #1d2a1d; color: #eef2ee; font: 14px/1.4 system-ui, sans-serif; }
- main { max-width: 720px; margin: 0 auto; padding: 12px; }
- canvas { width: 100%; height: auto; background: @@GROUND@@; border-radius: 6px; }
- button, input { font: inherit; }
-</style></head>
-<body><main>
-<h1 style="font-size:16px">@@TITLE@@</h1>
-<canvas id="field" width="640" height="640"></canvas>
-<div><button id="play">pause</button> <input id="seek" type="range" min="0" value="0" style="width:60%"> <span id="status"></span></div>
-</main>
-<script>
-const R = @@DATA@@;
-const cv = document.getElementById("field"), g = cv.getContext("2d");
-const seek = document.getElementById("seek"), status = document.getElementById("status"), btn = document.getElementById("play");
-const n = R.robot.length; seek.max = n - 1;
+_DRAW_JS = r"""const n = R.robot.length;
 let xs = R.robot.map(r => r[0]).concat(R.ball.map(b => b[0])), ys = R.robot.map(r => r[1]).concat(R.ball.map(b => b[1]));
 const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cy = (Math.min(...ys) + Math.max(...ys)) / 2;
 const half = Math.max(Math.max(...xs) - Math.min(...xs), Math.max(...ys) - Math.min(...ys), 2) / 2 + 1;
 const px = x => (x - cx + half) / (2 * half) * cv.width, py = y => cv.height - (y - cy + half) / (2 * half) * cv.height;
 const sc = cv.width / (2 * half);
-const state = { frame: 0, playing: true, drawn: 0 };
 function draw(i) {
   g.clearRect(0, 0, cv.width, cv.height);
   let lo = i; while (lo > 0 && R.episode[lo - 1] === R.episode[i]) lo--;
@@ -218,13 +198,7 @@ function draw(i) {
   g.lineTo(px(x + 1.4 * R.robot_radius * Math.cos(h)), py(y + 1.4 * R.robot_radius * Math.sin(h))); g.stroke(); g.lineWidth = 1;
   g.fillStyle = R.engaged[i] ? "@@HELD@@" : "@@BALL@@"; g.beginPath(); g.arc(px(R.ball[i][0]), py(R.ball[i][1]), R.ball_radius * sc, 0, 2 * Math.PI); g.fill();
   status.textContent = `frame ${i + 1}/${n}, episode ${R.episode[i] + 1} (${R.outcomes[R.episode[i]]}), ${(i * R.cycle_s).toFixed(2)} s`;
-  seek.value = i; state.frame = i; state.drawn++;
 }
-btn.onclick = () => { state.playing = !state.playing; btn.textContent = state.playing ? "pause" : "play"; };
-seek.oninput = () => draw(+seek.value);
-setInterval(() => { if (state.playing) draw((state.frame + 1) % n); }, 1000 * R.cycle_s);
-window.mslReplay = state; draw(0);
-</script></body></html>
 """
 
 
@@ -232,9 +206,11 @@ def write_skill_html(rep: SkillReplay, path) -> Path:
     """A self-contained page (no network) that plays the replay in real time, with pause and a seek bar."""
     if rep.n_frames == 0:
         raise ValueError("the replay has no frames")
-    page = (_PAGE.replace("@@DATA@@", json.dumps(rep.to_dict()).replace("</", "<\\/")).replace("@@TITLE@@", _html.escape(rep.title()))
-            .replace("@@GROUND@@", GROUND).replace("@@ROBOT@@", ROBOT_COLOR).replace("@@BALL@@", BALL_FREE)
-            .replace("@@HELD@@", BALL_HELD).replace("@@TARGET@@", TARGET_COLOR))
+    from intertask.viz.html import canvas_player_page
+
+    colors = {"ROBOT": ROBOT_COLOR, "BALL": BALL_FREE, "HELD": BALL_HELD, "TARGET": TARGET_COLOR}
+    page = canvas_player_page(rep.title(), rep.to_dict(), _DRAW_JS, width=640, height=640, max_width=720, ground=GROUND,
+                              frame_ms=1000 * rep.cycle_s, handle="mslReplay", colors=colors)
     path = Path(path)
     path.write_text(page)
     return path
