@@ -183,6 +183,19 @@ def test_run_report_and_changed_spec_refused(tmp_path):
         run_experiment(changed, out, workers=1, progress=False)
 
 
+def test_trials_run_trial_major_so_a_stopped_run_has_every_row(tmp_path):
+    spec = load_spec(tiny(tmp_path))
+    out = tmp_path / "run"
+    run_experiment(spec, out, workers=1, progress=False)
+    con = sqlite3.connect(out / "results.sqlite")
+    try:
+        order = [(c, t) for c, t in con.execute("SELECT condition, trial FROM trials ORDER BY rowid")]
+    finally:
+        con.close()
+    keys = [c.key for c in spec.conditions]
+    assert order == [(k, t) for t in range(spec.trials) for k in keys]
+
+
 def _rows(db):
     con = sqlite3.connect(db)
     try:

@@ -100,7 +100,9 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
     try:
         store.bind(spec.hash(), spec.to_json())
         done = store.done()
-        jobs = [(c, t) for c in spec.conditions for t in range(spec.trials) if (c.key, t) not in done]
+        # Trial-major: a run stopped early has about as many trials of every condition, so its
+        # partial table compares the rows (each trial is seeded by itself: the order changes no result).
+        jobs = [(c, t) for t in range(spec.trials) for c in spec.conditions if (c.key, t) not in done]
         total = len(spec.conditions) * spec.trials
         bar = _Progress(total, total - len(jobs), spec.name + (" [QUICK]" if spec.quick else ""), progress)
         t0 = time.perf_counter()
