@@ -72,11 +72,11 @@ Left out: the goalie's own world model (it plays on the full state), the
 noise of the striker's localisation, turn noise in the predicted body
 between sees, librcsc's velocity from two successive seen positions, and
 ``Neck_ScanField``'s special cases (the wide view near the pitch's edge,
-``Neck_ScanPlayers``).  The facts and their sources are in
-``shared/research`` (rcssserver ``player.cpp``, ``visualsenderplayer.cpp``;
+``Neck_ScanPlayers``).  The facts above were read in rcssserver
+``player.cpp``, ``visualsenderplayer.cpp``;
 librcsc ``view_mode.cpp``, ``neck_turn_to_ball_or_scan``,
 ``neck_scan_field.cpp``, ``ball_object``, ``player_object``; LARG/HFO
-``agent.cpp``, ``lowlevel_feature_extractor.cpp``).
+``agent.cpp``, ``view_tactical.cpp``, ``lowlevel_feature_extractor.cpp``.
 """
 
 from __future__ import annotations
