@@ -276,6 +276,18 @@ advance = "goal_rate"
     spec.write_text(body.replace("phase = 2", "phase = 12"))
     with pytest.raises(ValueError, match="unknown phase 12"):
         load_curriculum(spec)
+    quick = body + "[quick]\nphases = [1]\nagents = [\"A\"]\n"
+    for edit, message in ((("phase = 2", "phase = 2\ntreshold = 0.5"), "unknown key 'treshold' in \\[\\[phase\\]\\]"),
+                          (("phase = 2", "phase = 42"), "unknown phase 42"),
+                          (("phases = [1]", "phases = [1, 7]"), "\\[quick\\] phases names 7, which has no \\[\\[phase\\]\\]"),
+                          (('agents = ["A"]', 'agents = ["A", "B"]'), "\\[quick\\] agents names 'B'")):
+        spec.write_text(quick.replace(*edit))  # a phase the quick run leaves out is checked all the same
+        with pytest.raises(ValueError, match=message):
+            load_curriculum(spec, quick=True)
+    spec.write_text(body)
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(ValueError, match="a_file exists and is not a directory"):
+        run_curriculum(s, 0, tmp_path / "a_file", log=lambda m: None)  # before any training
 
 
 def test_curriculum_phases_carry_a_goalie_capacity_and_refuse_bad_ones_at_load(tmp_path):

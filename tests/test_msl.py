@@ -235,3 +235,10 @@ def test_msl_train_writes_a_row_and_a_network_per_iteration_and_eval_reads_it(tm
     with pytest.raises(SystemExit):
         main(["msl", "train", "--skill", "rotate", "--iterations", "0", "--out", str(tmp_path)])
     assert "--iterations must be >= 1, got 0" in capsys.readouterr().err
+    net = (tmp_path / "net_1.npz").read_bytes()
+    assert main(["msl", "train", "--skill", "dribble", "--iterations", "1", "--out", str(tmp_path)]) != 0
+    assert "already holds a training run" in capsys.readouterr().err
+    assert (tmp_path / "net_1.npz").read_bytes() == net  # the earlier run is kept
+    (tmp_path / "file").write_text("")
+    assert main(["msl", "train", "--skill", "rotate", "--iterations", "1", "--out", str(tmp_path / "file")]) != 0
+    assert "exists and is not a directory" in capsys.readouterr().err

@@ -133,27 +133,10 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
     _check_keys(raw, _TOP_KEYS, "the file", path)
     cur = dict(raw.get("curriculum", {}))
     _check_keys(cur, _CURRICULUM_KEYS, "[curriculum]", path)
-    phases = list(raw.get("phase", []))
-    agents = list(raw.get("agent", []))
     learner = dict(raw.get("learner", {}))
-    if quick:
-        q = dict(raw.get("quick", {}))
-        if not q:
-            raise ValueError(f"{path} has no [quick] table")
-        _check_keys(q, _CURRICULUM_KEYS | {"phases", "agents", "learner"}, "[quick]", path)
-        if "phases" in q:
-            keep = set(q.pop("phases"))
-            phases = [p for p in phases if p.get("phase") in keep]
-        if "agents" in q:
-            keep = set(q.pop("agents"))
-            agents = [a for a in agents if a.get("name") in keep]
-        learner.update(q.pop("learner", {}))
-        cur.update(q)
-        cur["label"] = "QUICK " + cur.get("label", "")
-    if not phases:
-        raise ValueError(f"{path}: a curriculum needs at least one [[phase]]")
+    # Every [[phase]] and [[agent]] is checked, also those a [quick] run leaves out.
     ps = []
-    for p in phases:
+    for p in raw.get("phase", []):
         _check_keys(p, _PHASE_KEYS, "[[phase]]", path)
         if p.get("phase") not in PHASES:
             raise ValueError(f"{path}: unknown phase {p.get('phase')!r}; seed 004 Table 2 has phases 1..10")
@@ -162,11 +145,36 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
             raise ValueError(f"{path}: phase {p['phase']}: threshold must be a goal rate in (0, 1], got {thr!r}")
         ps.append(PhaseSpec(**p))
     ag = []
-    for a in agents:
+    for i, a in enumerate(raw.get("agent", [])):
         _check_keys(a, _AGENT_KEYS, "[[agent]]", path)
+        if not isinstance(a.get("name"), str):
+            raise ValueError(f"{path}: [[agent]] number {i + 1} needs a name")
         if a.get("advance") not in ("goal_rate", "iterations"):
             raise ValueError(f"{path}: agent {a.get('name')!r}: advance must be 'goal_rate' or 'iterations', got {a.get('advance')!r}")
-        ag.append(AgentSpec(a["name"], a["advance"], int(a.get("seed", len(ag)))))
+        ag.append(AgentSpec(a["name"], a["advance"], int(a.get("seed", i))))  # default seed: its place in the file
+    every_phase = tuple(ps)
+    if quick:
+        q = dict(raw.get("quick", {}))
+        if not q:
+            raise ValueError(f"{path} has no [quick] table")
+        _check_keys(q, _CURRICULUM_KEYS | {"phases", "agents", "learner"}, "[quick]", path)
+        if "phases" in q:
+            keep = list(q.pop("phases"))
+            missing = [k for k in keep if k not in {ph.phase for ph in ps}]
+            if missing:
+                raise ValueError(f"{path}: [quick] phases names {missing[0]!r}, which has no [[phase]] in the file")
+            ps = [ph for ph in ps if ph.phase in keep]
+        if "agents" in q:
+            keep = list(q.pop("agents"))
+            missing = [k for k in keep if k not in {x.name for x in ag}]
+            if missing:
+                raise ValueError(f"{path}: [quick] agents names {missing[0]!r}, which has no [[agent]] in the file")
+            ag = [x for x in ag if x.name in keep]
+        learner.update(q.pop("learner", {}))
+        cur.update(q)
+        cur["label"] = "QUICK " + cur.get("label", "")
+    if not ps:
+        raise ValueError(f"{path}: a curriculum needs at least one [[phase]]")
     if not ag:
         raise ValueError(f"{path}: a curriculum needs at least one [[agent]]")
     if cur.get("iteration_unit", "step") not in ("step", "update"):
@@ -175,7 +183,7 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
 
     PDDPGConfig.from_dict(learner)  # unknown learner keys fail here, before any work
     spec = CurriculumSpec(name=cur.pop("name", path.stem), phases=tuple(ps), agents=tuple(ag), learner=learner, **cur)
-    for ph in spec.phases:  # a bad goalie, reward, observation or capacity fails here, not when its phase comes
+    for ph in every_phase:  # a bad goalie, reward, observation or capacity fails here, not when its phase comes
         try:
             phase_task(spec, ph, seed=0)
         except ValueError as exc:
@@ -287,6 +295,13 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
     a = spec.agents[agent]
     seed = spec.base_seed * 1000 + a.seed
     out = Path(out_dir) / a.name if out_dir is not None else None
+    if out is not None:  # a bad --out fails now, not at the first checkpoint after hours of training
+        if Path(out_dir).exists() and not Path(out_dir).is_dir():
+            raise ValueError(f"--out {out_dir} exists and is not a directory")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"--out {out_dir}: cannot create {out} ({exc.strerror})") from None
     progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed, "phases": []}
     learner = None
     if out is not None and (out / "progress.json").is_file():

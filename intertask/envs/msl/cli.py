@@ -117,6 +117,10 @@ def cmd_train(a) -> int:
     from intertask.learners.nfq import NFQ
 
     out = Path(a.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {a.out} exists and is not a directory")
+    if (out / "iterations.csv").exists():  # its networks would be overwritten one by one
+        raise ValueError(f"--out {a.out} already holds a training run (iterations.csv); choose another directory or remove it")
     out.mkdir(parents=True, exist_ok=True)
     task = skill_task(a.skill, seed=a.seed)
     learner = NFQ.build(task, seed=a.seed, rule=a.rule, inner_loops=a.inner_loops, epochs=a.epochs)
