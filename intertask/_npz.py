@@ -51,7 +51,7 @@ def read_npz(path, what: str) -> dict[str, np.ndarray]:
 def json_entry(arrays: dict, key: str, path, what: str) -> dict:
     """The JSON object stored as the string array ``key`` (popped from ``arrays``)."""
     if key not in arrays:
-        raise ValueError(f"{path} is not an intertask {what} (no {key} metadata)")
+        raise ValueError(f"{path} is not an intertask {what} (it has no {key!r} entry)")
     raw = arrays.pop(key)
     if raw.shape != () or raw.dtype.kind not in "US":
         raise ValueError(f"{path} is not an intertask {what} (its {key} metadata are not a string)")

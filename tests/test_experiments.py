@@ -71,7 +71,7 @@ def base():
         (lambda d: d["protocol"].update(server=12), "'protocol.server': allowed values: 9, 19"),
         (lambda d: d["target"].update(keepers=2), "'target': must have at least as many keepers"),
         (lambda d: d["source"].update(keepers=1), "'source': Keepaway needs at least 2 keepers"),
-        (lambda d: d["learner"].update(alfa=0.1), "'learner': an option is not accepted"),
+        (lambda d: d["learner"].update(alfa=0.1), "'learner.alfa': not an option of the cmac learner"),
         (lambda d: d.update(control=[{"name": "x", "init": "zeros"}]), r"'control\[0\].init': unknown initialisation 'zeros'"),
         (lambda d: d["protocol"].update(max_target_hours="ten"), "'protocol.max_target_hours': must be int or float"),
     ],

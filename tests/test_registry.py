@@ -340,6 +340,8 @@ def test_a_mapping_file_is_accepted_by_specs_and_by_the_sarsa_rho(tmp_path):
         (json.dumps({"chi_x": {}}), "is not an intertask mapping"),
         (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {"dist(K9,C)": "dist(K1,C)"}, "chi_a": {}}}), "'dist\\(K9,C\\)', which the target task does not have"),
         (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {}, "chi_a": {"pass(K4)": "pass(K7)"}}}), "'pass\\(K7\\)', which the source task does not have"),
+        (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {"dist(K1,C)": "dist(K1,C)"}, "chi_a": {}}}), "chi_x leaves out target state variable 'dist\\(K1,K2\\)'"),
+        (json.dumps({"format": "intertask-mapping", "mapping": {"chi_x": {}, "chi_a": {}, "chi_y": {}}}), "unknown key 'chi_y'"),
     ],
 )
 def test_a_bad_mapping_file_is_one_line_naming_the_field(tmp_path, content, match):
@@ -350,3 +352,11 @@ def test_a_bad_mapping_file_is_one_line_naming_the_field(tmp_path, content, matc
         validate(_keepaway_spec(tmp_path, {"mapping_file": str(path)}))
     with pytest.raises(SpecError, match="not both"):
         validate(_keepaway_spec(tmp_path, {"mapping_file": str(path), "mapping": "full"}))
+
+
+def test_a_learner_option_the_learner_lacks_is_named_with_the_ones_it_has(tmp_path):
+    raw = _keepaway_spec(tmp_path, {})
+    raw["learner"] = {"family": "cmac", "tilings": 0}
+    with pytest.raises(SpecError, match=r"^spec field 'learner.tilings': not an option of the cmac learner \(it accepts: .*num_tilings") as err:
+        validate(raw)
+    assert "\n" not in str(err.value)

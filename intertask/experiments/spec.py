@@ -341,6 +341,23 @@ def _check_protocol_section(sec: dict, where: str, family):
                 _err(f"{where}.{k}", f"must be a positive, finite number of {family.time_unit}, got {v!r}")
 
 
+def _unaccepted_option(learner, task, name: str, exc: TypeError) -> tuple[str, str]:
+    """The spec field and one line for a learner option its constructor refused (a TypeError)."""
+    import inspect
+    import re
+
+    m = re.search(r"unexpected keyword argument '(\w+)'", str(exc))
+    if m is None:
+        return "learner", f"an option is not accepted by the {name} learner: {exc}"
+    try:
+        params = [k for k, v in inspect.signature(type(learner.new(task, seed=0)).__init__).parameters.items()
+                  if k not in ("self", "task", "seed") and v.kind not in (v.VAR_POSITIONAL, v.VAR_KEYWORD)]
+    except Exception:  # noqa: BLE001 -- the list is a courtesy; the option's name is the message
+        params = []
+    accepts = f" (it accepts: {', '.join(params)})" if params else ""
+    return f"learner.{m.group(1)}", f"not an option of the {name} learner{accepts}"
+
+
 def _check_mapping_file(sec: dict, path: str, source_task, target_task) -> None:
     """A mapping file (``intertask mapping learn --out``) must exist and fit both tasks; it replaces ``mapping``."""
     if "mapping_file" not in sec:
@@ -494,7 +511,7 @@ def validate(raw: dict, quick: bool = False) -> ExperimentSpec:
     try:
         learner.new(source_task, seed=0, **opts)
     except TypeError as exc:
-        _err("learner", f"an option is not accepted by the {lr[key]} learner: {exc}")
+        _err(*_unaccepted_option(learner, source_task, lr[key], exc))
     except (ValueError, MemoryError) as exc:
         _err("learner", str(exc) or type(exc).__name__)
     return ExperimentSpec(raw, quick)

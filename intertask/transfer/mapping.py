@@ -241,7 +241,19 @@ def load_mapping(path, source, target) -> InterTaskMapping:
         raise ValueError(f"mapping file {path} is not JSON ({exc})") from None
     if not isinstance(d, dict) or d.get("format") != MAPPING_FILE_FORMAT or "mapping" not in d:
         raise ValueError(f"mapping file {path} is not an intertask mapping (no format {MAPPING_FILE_FORMAT!r} with a mapping)")
+    m = d["mapping"]
     try:
-        return mapping_from_dict(d["mapping"], source, target, name=f"{d['mapping'].get('name', 'mapping')} ({path.name})")
+        mapping = mapping_from_dict(m, source, target, name=f"{m.get('name', 'mapping') if isinstance(m, dict) else 'mapping'} ({path.name})")
     except ValueError as exc:
         raise ValueError(f"mapping file {path}: {exc}") from None
+    unknown = sorted(set(m) - {"name", "chi_x", "chi_a", "chi_p"})
+    if unknown:
+        raise ValueError(f"mapping file {path}: unknown key {unknown[0]!r} in its mapping (it has name, chi_x, chi_a and optionally chi_p)")
+    # A file names every target variable and action (null: unmapped), as `intertask mapping learn` writes it, so
+    # that a file made for other tasks (3v2 -> 3v2 in a 3v2 -> 4v3 spec) is refused instead of half unmapped.
+    for part, names, what in (("chi_x", mapping.target_variables, "state variable"), ("chi_a", mapping.target_actions, "action")):
+        missing = [n for n in names if n not in m[part]]
+        if missing:
+            raise ValueError(f"mapping file {path}: {part} leaves out target {what} {missing[0]!r} (write it as null to leave it unmapped); "
+                             "was the file made for other tasks?")
+    return mapping
