@@ -69,6 +69,25 @@ def test_a_free_ball_loses_the_damping_per_hundredth_of_a_second():
     assert w.ball[0, 2] == pytest.approx(2.0 * (1 - 0.002) ** (30 * 0.033 / 0.01))
 
 
+@pytest.mark.parametrize("start_x, speed", [(-1.0, 2.0), (1.0, -2.0)])  # from behind; from the front, too fast to grab
+def test_a_free_ball_bounces_off_the_body_and_never_enters_it(start_x, speed):
+    w = make_world(1)
+    w.robot[0] = 0.0  # at the origin, facing +x, at rest
+    w.ball[0] = [start_x, 0.0, speed, 0.0]
+    closest, before = 10.0, None
+    for _ in range(40):
+        v = w.ball[0, 2]
+        w.step([0.0, 0.0, 0.0])
+        closest = min(closest, math.hypot(w.ball[0, 0], w.ball[0, 1]))
+        if before is None and math.copysign(1.0, w.ball[0, 2]) != math.copysign(1.0, speed):
+            before, after = v, w.ball[0, 2]
+    assert w.engaged[0] == 0 and closest >= MSLParams().hold_distance - 1e-12
+    assert before is not None  # it came back ...
+    assert abs(after) == pytest.approx(0.9 * abs(before), rel=0.03)  # ... with the restitution (and a step's damping)
+    with pytest.raises(ValueError, match="body_restitution must be in"):
+        MSLParams(body_restitution=1.5)
+
+
 # ---------------------------------------------------------------- the rotate task
 def test_the_cost_is_95_percent_of_c_at_delta():
     assert COST_W == pytest.approx(21.7827, abs=1e-4)

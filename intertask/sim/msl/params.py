@@ -36,6 +36,8 @@ class MSLParams:
     grab_speed: float = 0.5  # m/s, largest ball speed relative to the robot that engages: maxVelEngageBall [SRC config/cambada.conf.xml:58]
     hold_distance: float = 0.30  # m, centre to centre, where a held ball rides [FIXED: robot radius + ball radius; the front cut-out's depth is not published]
     grip_accel: float = 25.0  # m/s^2, what the grabber can pull: its 1 N force on the 0.04 kg ball [SRC sim Grabber.cc, sim.conf.yaml]
+    # ---- the robot's body
+    body_restitution: float = 0.9  # a free ball meeting the body keeps this share of its approach speed: the ball's ODE contact `bounce` [SRC config/sim.conf.yaml; INF: that the simulator's ball-robot contacts use it]
     # ---- the skill scenarios (dribble, receive)
     lost_after_cycles: int = 5  # a dribbled ball counts as lost after this many cycles in a row out of the grabber [seed §4.6.2]
     slow_ball: float = 0.3  # m/s, below it receive's axis points from the ball to the robot [seed §4.7.2, printed "0.3m/s^2"]
@@ -53,6 +55,9 @@ class MSLParams:
             elif f.name == "observation_noise":
                 if not v >= 0:
                     raise ValueError(f"observation_noise must be >= 0, got {v!r}")
+            elif f.name == "body_restitution":
+                if not 0 <= v <= 1:
+                    raise ValueError(f"body_restitution must be in [0, 1], got {v!r}")
             elif not v > 0:
                 raise ValueError(f"{f.name} must be > 0, got {v!r}")
 

@@ -21,7 +21,13 @@ One call advances every world of a batch by one 33 ms control cycle, in
    ``hold_distance`` in front of the robot.  It is lost when the
    acceleration it needs to stay there, less what the robot's body can push
    (forward only), exceeds ``grip_accel``; it then rolls on with the
-   velocity it had.
+   velocity it had;
+5. the robot's **body**: a free ball the grabber does not take and that
+   comes closer than ``hold_distance`` (centre to centre) is put back on
+   that circle, and the part of its velocity towards the robot, relative
+   to the robot, is reversed and scaled by ``body_restitution`` (0.9, the
+   CAMBADA simulator's ODE ``bounce``); the sideways part is kept (no
+   friction).  Without it a ball passed through the robot.
 
 Arrays (B worlds): ``robot (B, 6)`` = x, y, heading (world angle of the
 robot's forward axis), v_x, v_y (robot frame, m/s), omega (rad/s);
@@ -73,6 +79,7 @@ def step_cycle(robot, ball, engaged, command, wheel_angles, consts):
     dv_max, dw_max = consts[5] * dt, consts[6] * dt
     decay = consts[7]
     grab_d, grab_a, grab_v, hold_d, grip = consts[8], consts[9], consts[10], consts[11], consts[12]
+    bounce = consts[13]
     for b in range(robot.shape[0]):
         for _ in range(substeps):
             # 1. acceleration clip towards the command
@@ -122,13 +129,22 @@ def step_cycle(robot, ball, engaged, command, wheel_angles, consts):
                     engaged[b] = 1
                     ball[b, BX], ball[b, BY] = robot[b, X] + hold_d * fx, robot[b, Y] + hold_d * fy
                     ball[b, BVX], ball[b, BVY] = rvx, rvy
+                elif d < hold_d:
+                    # 5. the body: back onto the contact circle, the approach reversed (a ball at the
+                    # centre, d = 0, is put in front)
+                    nx, ny = (ex / d, ey / d) if d > 0.0 else (fx, fy)
+                    ball[b, BX], ball[b, BY] = robot[b, X] + hold_d * nx, robot[b, Y] + hold_d * ny
+                    approach = (ball[b, BVX] - rvx) * nx + (ball[b, BVY] - rvy) * ny
+                    if approach < 0.0:
+                        ball[b, BVX] -= (1.0 + bounce) * approach * nx
+                        ball[b, BVY] -= (1.0 + bounce) * approach * ny
 
 
 def kernel_constants(p: MSLParams) -> tuple[np.ndarray, np.ndarray]:
     """The wheel angles and the scalar constants in the order :func:`step_cycle` reads them."""
     consts = np.array(
         [p.substeps, p.dt, p.setpoint_gain, p.robot_radius, p.setpoint_limit, p.linear_accel, p.angular_accel,
-         p.ball_decay, p.grab_distance, p.grab_angle, p.grab_speed, p.hold_distance, p.grip_accel],
+         p.ball_decay, p.grab_distance, p.grab_angle, p.grab_speed, p.hold_distance, p.grip_accel, p.body_restitution],
         dtype=np.float64,
     )
     return np.asarray(p.wheel_angles, dtype=np.float64), consts
