@@ -88,6 +88,26 @@ def test_a_free_ball_bounces_off_the_body_and_never_enters_it(start_x, speed):
         MSLParams(body_restitution=1.5)
 
 
+def test_a_ball_that_bounced_off_the_front_is_not_grabbed_on_its_way_out():
+    w = make_world(1)
+    w.robot[0] = 0.0
+    w.ball[0] = [0.36, 0.0, -0.55, 0.0]  # head-on, a little faster than grab_speed: it bounces at ~0.49 m/s
+    for _ in range(10):
+        w.step([0.0, 0.0, 0.0])
+    assert w.engaged[0] == 0 and w.ball[0, 2] > 0.0
+
+
+def test_a_ball_grabbed_while_turning_is_kept():
+    w = make_world(1)
+    w.robot[0] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]  # turning at 1 rad/s
+    w.ball[0] = [0.34, 0.0, 0.0, 0.0]
+    states = []
+    for _ in range(5):
+        w.step([0.0, 0.0, 1.0])
+        states.append(int(w.engaged[0]))
+    assert states == [1, 1, 1, 1, 1]  # the ball moves with the hold point (omega x r), not dropped every other step
+
+
 # ---------------------------------------------------------------- the rotate task
 def test_the_cost_is_95_percent_of_c_at_delta():
     assert COST_W == pytest.approx(21.7827, abs=1e-4)

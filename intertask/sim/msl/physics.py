@@ -21,7 +21,9 @@ One call advances every world of a batch by one 33 ms control cycle, in
    ``hold_distance`` in front of the robot.  It is lost when the
    acceleration it needs to stay there, less what the robot's body can push
    (forward only), exceeds ``grip_accel``; it then rolls on with the
-   velocity it had;
+   velocity it had.  The grabber takes only a ball that comes towards
+   the robot or rests against it, not one moving away (just bounced off);
+   a taken ball moves with the hold point (the robot's velocity and turn);
 5. the robot's **body**: a free ball the grabber does not take and that
    comes closer than ``hold_distance`` (centre to centre) is put back on
    that circle, and the part of its velocity towards the robot, relative
@@ -115,6 +117,7 @@ def step_cycle(robot, ball, engaged, command, wheel_angles, consts):
                     engaged[b] = 0  # lost: it rolls on with the velocity it had
                     ball[b, BX] += ball[b, BVX] * dt
                     ball[b, BY] += ball[b, BVY] * dt
+                    _body_contact(robot, ball, b, rvx, rvy, fx, fy, hold_d, bounce)
                 else:
                     ball[b, BX], ball[b, BY], ball[b, BVX], ball[b, BVY] = hx, hy, nvx, nvy
             else:
@@ -124,20 +127,31 @@ def step_cycle(robot, ball, engaged, command, wheel_angles, consts):
                 ball[b, BY] += ball[b, BVY] * dt
                 ex, ey = ball[b, BX] - robot[b, X], ball[b, BY] - robot[b, Y]
                 d = math.sqrt(ex * ex + ey * ey)
-                rel = math.sqrt((ball[b, BVX] - rvx) ** 2 + (ball[b, BVY] - rvy) ** 2)
-                if d < grab_d and abs(wrap_angle(math.atan2(ey, ex) - h)) < grab_a and rel <= grab_v:
+                ux, uy = ball[b, BVX] - rvx, ball[b, BVY] - rvy  # the ball's velocity relative to the robot
+                # a ball moving away from the robot (one just bounced off it) is not taken
+                if d < grab_d and abs(wrap_angle(math.atan2(ey, ex) - h)) < grab_a and math.sqrt(ux * ux + uy * uy) <= grab_v \
+                        and ux * ex + uy * ey <= 0.0:
                     engaged[b] = 1
                     ball[b, BX], ball[b, BY] = robot[b, X] + hold_d * fx, robot[b, Y] + hold_d * fy
-                    ball[b, BVX], ball[b, BVY] = rvx, rvy
-                elif d < hold_d:
-                    # 5. the body: back onto the contact circle, the approach reversed (a ball at the
-                    # centre, d = 0, is put in front)
-                    nx, ny = (ex / d, ey / d) if d > 0.0 else (fx, fy)
-                    ball[b, BX], ball[b, BY] = robot[b, X] + hold_d * nx, robot[b, Y] + hold_d * ny
-                    approach = (ball[b, BVX] - rvx) * nx + (ball[b, BVY] - rvy) * ny
-                    if approach < 0.0:
-                        ball[b, BVX] -= (1.0 + bounce) * approach * nx
-                        ball[b, BVY] -= (1.0 + bounce) * approach * ny
+                    # the velocity of the hold point: the robot's, plus its turn (omega x r)
+                    ball[b, BVX], ball[b, BVY] = rvx - w * hold_d * fy, rvy + w * hold_d * fx
+                else:
+                    _body_contact(robot, ball, b, rvx, rvy, fx, fy, hold_d, bounce)
+
+
+@njit(cache=True, inline="always")
+def _body_contact(robot, ball, b, rvx, rvy, fx, fy, hold_d, bounce):
+    """Step 5: a free ball inside the body's circle is put back on it, its approach reversed (x bounce)."""
+    ex, ey = ball[b, BX] - robot[b, X], ball[b, BY] - robot[b, Y]
+    d = math.sqrt(ex * ex + ey * ey)
+    if d >= hold_d:
+        return
+    nx, ny = (ex / d, ey / d) if d > 0.0 else (fx, fy)  # a ball at the very centre is put in front
+    ball[b, BX], ball[b, BY] = robot[b, X] + hold_d * nx, robot[b, Y] + hold_d * ny
+    approach = (ball[b, BVX] - rvx) * nx + (ball[b, BVY] - rvy) * ny
+    if approach < 0.0:
+        ball[b, BVX] -= (1.0 + bounce) * approach * nx
+        ball[b, BVY] -= (1.0 + bounce) * approach * ny
 
 
 def kernel_constants(p: MSLParams) -> tuple[np.ndarray, np.ndarray]:
