@@ -95,3 +95,12 @@ def test_replay_command_writes_what_it_is_asked_and_refuses_a_file_as_out(tmp_pa
     assert main(["hfo", "replay", "--out", str(blocker)]) != 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not a directory" in err[0]
+
+
+def test_a_title_with_placeholders_stays_as_written(tmp_path):
+    from intertask.viz.html import canvas_player_page
+
+    page = canvas_player_page("run @@HANDLE@@ @@DATA@@ <b>", {"a": "</script>"}, "const n = 1; function draw(i) {}",
+                              width=10, height=10, max_width=20, ground="#000", frame_ms=100, handle="h", colors={})
+    assert "<title>run @@HANDLE@@ @@DATA@@ &lt;b&gt;</title>" in page
+    assert page.count("</script>") == 1 and json.loads(re.search(r"const R = (\{.*?\});\n", page).group(1)) == {"a": "</script>"}

@@ -346,16 +346,30 @@ def _unaccepted_option(learner, task, name: str, exc: TypeError) -> tuple[str, s
     import inspect
     import re
 
+    from intertask.learners.registry import resolve
+
     m = re.search(r"unexpected keyword argument '(\w+)'", str(exc))
     if m is None:
         return "learner", f"an option is not accepted by the {name} learner: {exc}"
     try:
-        params = [k for k, v in inspect.signature(type(learner.new(task, seed=0)).__init__).parameters.items()
-                  if k not in ("self", "task", "seed") and v.kind not in (v.VAR_POSITIONAL, v.VAR_KEYWORD)]
+        params = _learner_options(inspect, resolve(learner.build), learner, task)
     except Exception:  # noqa: BLE001 -- the list is a courtesy; the option's name is the message
         params = []
     accepts = f" (it accepts: {', '.join(params)})" if params else ""
     return f"learner.{m.group(1)}", f"not an option of the {name} learner{accepts}"
+
+
+def _learner_options(inspect, build, learner, task) -> list[str]:
+    """The options a spec's [learner] may pass: the factory's own keywords, or, where it forwards
+    ``**options`` to a constructor, that constructor's parameters with defaults (less what the
+    factory sets itself: the seed and, for NFQ, the skill)."""
+    sig = inspect.signature(build)
+    if not any(v.kind == v.VAR_KEYWORD for v in sig.parameters.values()):
+        return [k for k in sig.parameters if k not in ("task", "seed")]
+    owner = getattr(build, "__self__", None)
+    cls = owner if isinstance(owner, type) else type(learner.new(task, seed=0))
+    return [k for k, v in inspect.signature(cls.__init__).parameters.items()
+            if v.default is not v.empty and v.kind not in (v.VAR_POSITIONAL, v.VAR_KEYWORD) and k not in ("seed", "skill")]
 
 
 def _check_mapping_file(sec: dict, path: str, source_task, target_task) -> None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import html as _html
 import json
+import re
 from pathlib import Path
 
 from intertask.viz.draw import BALL_COLOR, GRASS, GRASS_OUT, KEEPER_COLOR, LINE, TAKER_COLOR, default_title
@@ -209,10 +210,13 @@ def html_page(replay, title: str | None = None, autoplay: bool = True) -> str:
         "@@TAKER@@": TAKER_COLOR,
         "@@BALL@@": BALL_COLOR,
     }
-    page = _TEMPLATE
-    for k, v in subs.items():
-        page = page.replace(k, v)
-    return page.replace("@@DATA@@", data)  # last: the data may contain anything
+    return _fill(_TEMPLATE, {**subs, "@@DATA@@": data})
+
+
+def _fill(template: str, subs: dict[str, str]) -> str:
+    """Every ``@@KEY@@`` of ``template`` replaced in one pass, so that nothing substituted (a title,
+    the data) is scanned again for placeholders."""
+    return re.sub(r"@@[A-Z_]+@@", lambda m: subs.get(m.group(0), m.group(0)), template)
 
 
 def write_html(replay, path, title: str | None = None, autoplay: bool = True) -> Path:
@@ -265,14 +269,9 @@ def canvas_player_page(title: str, data: dict, draw_js: str, *, width: int, heig
     replaced by ``colors[KEY]``.  The page exposes ``window.<handle>`` with
     ``frame``, ``playing`` and ``drawn`` for scripts and tests.
     """
-    for key, val in colors.items():
-        draw_js = draw_js.replace(f"@@{key}@@", val)
-    subs = {"@@TITLE@@": _html.escape(title), "@@MAX_WIDTH@@": str(max_width), "@@GROUND@@": ground,
-            "@@WIDTH@@": str(width), "@@HEIGHT@@": str(height), "@@FRAME_MS@@": f"{frame_ms:g}",
-            "@@HANDLE@@": handle, "@@DRAW@@": draw_js}
-    page = _CANVAS_PAGE
-    for key, val in subs.items():
-        page = page.replace(key, val)
+    page = _CANVAS_PAGE.replace("@@DRAW@@", _fill(draw_js, {f"@@{k}@@": v for k, v in colors.items()}))
     text = json.dumps(data, separators=(",", ":"))
     text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")  # nothing in the JSON can close the script
-    return page.replace("@@DATA@@", text)  # last: the data may contain anything
+    return _fill(page, {"@@TITLE@@": _html.escape(title), "@@MAX_WIDTH@@": str(max_width), "@@GROUND@@": ground,
+                        "@@WIDTH@@": str(width), "@@HEIGHT@@": str(height), "@@FRAME_MS@@": f"{frame_ms:g}",
+                        "@@HANDLE@@": handle, "@@DATA@@": text})
