@@ -251,6 +251,10 @@ def test_chi_a_carries_parameters_by_name_and_refuses_unknown_ones():
     assert m.chi_p[("Dash", "power")] == "power" and m.chi_p[("Kick", "direction")] == "direction"
     assert m.chi_p[("Turn", "direction")] == "direction"
     assert m.to_dict()["chi_p"]["Turn.direction"] == "direction"
+    from intertask.transfer.mapping import mapping_from_dict
+
+    moved = InterTaskMapping.between(src, tgt, {}, {"Turn": "Dash", "Kick": "Kick"}, chi_p={("Kick", "power"): None})
+    assert mapping_from_dict(moved.to_dict(), src, tgt).chi_p == moved.chi_p  # chi_P survives a file
     with pytest.raises(ValueError, match="chi_P maps Turn.direction to 'angle', which source action 'Dash' does not have"):
         InterTaskMapping.between(src, tgt, {}, {"Turn": "Dash"}, chi_p={("Turn", "direction"): "angle"})
     with pytest.raises(ValueError, match="chi_P names parameter 'spin' of target action 'Kick'"):

@@ -216,11 +216,17 @@ def mapping_from_dict(d: dict, source, target, name: str | None = None) -> Inter
     """An :class:`InterTaskMapping` between two tasks from its dict (``to_dict``'s shape); names are checked against both tasks."""
     if not isinstance(d, dict) or not isinstance(d.get("chi_x"), dict) or not isinstance(d.get("chi_a"), dict):
         raise ValueError("a mapping is a table with chi_x and chi_a (target name -> source name or null)")
-    for part in ("chi_x", "chi_a"):
-        for k, v in d[part].items():
+    for part in ("chi_x", "chi_a", "chi_p"):
+        for k, v in d.get(part, {}).items():
             if not isinstance(k, str) or not (v is None or isinstance(v, str)):
                 raise ValueError(f"mapping {part} entries must map a name to a name or null, got {k!r}: {v!r}")
-    return InterTaskMapping.between(source, target, d["chi_x"], d["chi_a"], name=name or str(d.get("name", "mapping")))
+    chi_p = {}
+    for k, v in d.get("chi_p", {}).items():  # written by to_dict as "action.parameter"
+        action, dot, par = k.rpartition(".")
+        if not dot:
+            raise ValueError(f"mapping chi_p keys are 'action.parameter', got {k!r}")
+        chi_p[(action, par)] = v
+    return InterTaskMapping.between(source, target, d["chi_x"], d["chi_a"], name=name or str(d.get("name", "mapping")), chi_p=chi_p)
 
 
 def load_mapping(path, source, target) -> InterTaskMapping:
