@@ -198,8 +198,7 @@ def html_page(replay, title: str | None = None, autoplay: bool = True) -> str:
     if replay.n_frames == 0:
         raise ValueError("the replay has no frames")
     title = default_title(replay) if title is None else title
-    data = json.dumps(replay.to_json_dict(), separators=(",", ":"))
-    data = data.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")  # nothing in the JSON can close the script
+    data = _script_json(replay.to_json_dict())
     subs = {
         "@@TITLE@@": _html.escape(title),
         "@@AUTOPLAY@@": "true" if autoplay else "false",
@@ -211,6 +210,11 @@ def html_page(replay, title: str | None = None, autoplay: bool = True) -> str:
         "@@BALL@@": BALL_COLOR,
     }
     return _fill(_TEMPLATE, {**subs, "@@DATA@@": data})
+
+
+def _script_json(obj) -> str:
+    """``obj`` as compact JSON to embed in a ``<script>``: nothing in it can close the script."""
+    return json.dumps(obj, separators=(",", ":")).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
 def _fill(template: str, subs: dict[str, str]) -> str:
@@ -270,8 +274,7 @@ def canvas_player_page(title: str, data: dict, draw_js: str, *, width: int, heig
     ``frame``, ``playing`` and ``drawn`` for scripts and tests.
     """
     page = _CANVAS_PAGE.replace("@@DRAW@@", _fill(draw_js, {f"@@{k}@@": v for k, v in colors.items()}))
-    text = json.dumps(data, separators=(",", ":"))
-    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")  # nothing in the JSON can close the script
+    text = _script_json(data)
     return _fill(page, {"@@TITLE@@": _html.escape(title), "@@MAX_WIDTH@@": str(max_width), "@@GROUND@@": ground,
                         "@@WIDTH@@": str(width), "@@HEIGHT@@": str(height), "@@FRAME_MS@@": f"{frame_ms:g}",
                         "@@HANDLE@@": handle, "@@DATA@@": text})

@@ -121,6 +121,17 @@ def phase_task(spec: CurriculumSpec, ph: PhaseSpec, seed: int) -> HalfFieldOffen
                             n_worlds=1, seed=seed, **spec.task_options())
 
 
+def _quick_subset(q: dict, key: str, entries: list, name_of, table: str, path) -> list:
+    """The entries a ``[quick]`` list ``key`` keeps (all when it has none); a name the file lacks is an error."""
+    if key not in q:
+        return entries
+    keep = list(q.pop(key))
+    missing = [k for k in keep if k not in {name_of(e) for e in entries}]
+    if missing:
+        raise ValueError(f"{path}: [quick] {key} names {missing[0]!r}, which has no {table} in the file")
+    return [e for e in entries if name_of(e) in keep]
+
+
 def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
     """A curriculum spec from TOML; ``quick`` applies its ``[quick]`` table (labelled QUICK)."""
     path = Path(path)
@@ -158,18 +169,8 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
         if not q:
             raise ValueError(f"{path} has no [quick] table")
         _check_keys(q, _CURRICULUM_KEYS | {"phases", "agents", "learner"}, "[quick]", path)
-        if "phases" in q:
-            keep = list(q.pop("phases"))
-            missing = [k for k in keep if k not in {ph.phase for ph in ps}]
-            if missing:
-                raise ValueError(f"{path}: [quick] phases names {missing[0]!r}, which has no [[phase]] in the file")
-            ps = [ph for ph in ps if ph.phase in keep]
-        if "agents" in q:
-            keep = list(q.pop("agents"))
-            missing = [k for k in keep if k not in {x.name for x in ag}]
-            if missing:
-                raise ValueError(f"{path}: [quick] agents names {missing[0]!r}, which has no [[agent]] in the file")
-            ag = [x for x in ag if x.name in keep]
+        ps = _quick_subset(q, "phases", ps, lambda ph: ph.phase, "[[phase]]", path)
+        ag = _quick_subset(q, "agents", ag, lambda x: x.name, "[[agent]]", path)
         learner.update(q.pop("learner", {}))
         cur.update(q)
         cur["label"] = "QUICK " + cur.get("label", "")
