@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -244,8 +245,8 @@ def test_msl_train_and_eval_on_dribble_and_receive(tmp_path, capsys):
     assert main(["msl", "eval", "--skill", "dribble", "--controller", "hand", "--trials", "2", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["successes"] == 2 and res["ball_lost"] == 0 and res["mean_cycles"] == 100.0
-    with pytest.raises(SystemExit, match="^intertask msl eval: .*network of the 'receive' skill, not 'dribble'$"):
-        main(["msl", "eval", "--skill", "dribble", "--controller", net])
+    assert main(["msl", "eval", "--skill", "dribble", "--controller", net]) == 2
+    assert re.fullmatch(r"intertask: error: .*network of the 'receive' skill, not 'dribble'\n", capsys.readouterr().err)
     with pytest.raises(SystemExit):
         main(["msl", "eval", "--skill", "juggle", "--controller", "hand"])
     assert "invalid choice: 'juggle'" in capsys.readouterr().err

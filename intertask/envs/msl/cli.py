@@ -207,10 +207,7 @@ def summarise(skill: str, episodes, name: str) -> dict:
 def cmd_eval(a) -> int:
     from intertask.envs.msl.rotate import COST_DELTA
 
-    try:
-        eps, name = play(a.skill, a.controller, a.trials, a.seed)
-    except (ValueError, FileNotFoundError) as exc:
-        raise SystemExit(f"intertask msl eval: {exc}") from None
+    eps, name = play(a.skill, a.controller, a.trials, a.seed)  # bad input: main() prints one line, exit 2
     result = summarise(a.skill, eps, name)
     if a.json:
         print(json.dumps(result))
