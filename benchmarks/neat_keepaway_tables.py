@@ -1,16 +1,24 @@
-"""Seed 001 Table 2 / seed 002 Figures 2-3 from a run's results.csv, beside the papers' values, Student's and Welch's t.
+"""Seed 001 Table 2 / seed 002 Figures 2-3 from a run's results, beside the papers' values, Student's and Welch's t.
 
 The experiment report (``intertask report``) gives Welch's t-test; seeds 001
 and 002 used Student's (equal variances).  This prints both, per row and
 threshold, with seed 001 Table 2's values where the thresholds match::
 
-    python benchmarks/neat_keepaway_tables.py runs/seed001-table2-neat-quick [--paper 001]
+    python benchmarks/neat_keepaway_tables.py RUN_DIR [--paper {001,none}] [--summary] [--png FIG.png]
+
+It reads the run's ``results.sqlite`` (so it works on a run still in
+progress) or, failing that, its ``results.csv``.  ``--summary`` prints seed
+001 Table 2 in one table (hours, mean ± SE, Student's p against scratch, the
+paper's five values per threshold); ``--png`` draws target and total hours
+against the threshold, ours with their standard errors and seed 001's as
+open markers on dashed lines.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 import re
 from collections import defaultdict
 from pathlib import Path
@@ -35,21 +43,39 @@ def _p(a, b, equal_var):
     return float(stats.ttest_ind(a, b, equal_var=equal_var).pvalue)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", help="experiment directory with results.csv")
-    ap.add_argument("--paper", choices=("001", "none"), default="001")
-    args = ap.parse_args(argv)
-    rows = list(csv.DictReader(open(Path(args.run) / "results.csv")))
-    data = defaultdict(lambda: defaultdict(list))  # threshold -> condition -> [(target, total, reached)]
-    order = []
-    for r in rows:
-        c = r["condition"]
-        if c not in order:
-            order.append(c)
-        data[float(r["threshold_s"])][c].append((float(r["target_hours"]), float(r["total_hours"]), r["reached"] == "1"))
-    order.sort(key=lambda c: (c != "scratch", int(re.search(r"\d+", c).group()) if re.search(r"\d+", c) else 0, c))
-    paper_col = {"scratch": (0, 0), "transfer-5": (1, 3), "transfer-10": (2, 4)}
+LABEL = {"scratch": "scratch", "transfer-5": "rho5", "transfer-10": "rho10"}
+PAPER_COL = {"scratch": (0, 0), "transfer-5": (1, 3), "transfer-10": (2, 4)}  # (target, total) in PAPER_001
+
+
+def load(run) -> tuple[dict, list]:
+    """threshold -> condition -> [(target h, total h, reached)], and the conditions in table order."""
+    run = Path(run)
+    data = defaultdict(lambda: defaultdict(list))
+    if (run / "results.sqlite").exists():
+        from intertask.experiments.store import ResultsStore
+
+        for r in ResultsStore(run, readonly=True).rows():
+            for k, tg in r["target_hours"].items():
+                data[float(k)][r["condition"]].append((float(tg), float(r["total_hours"][k]), bool(r["reached"][k])))
+    elif (run / "results.csv").exists():
+        for r in csv.DictReader(open(run / "results.csv")):
+            data[float(r["threshold_s"])][r["condition"]].append((float(r["target_hours"]), float(r["total_hours"]), r["reached"] == "1"))
+    else:
+        raise SystemExit(f"{run}: neither results.sqlite nor results.csv is there")
+    conds = {c for per in data.values() for c in per}
+
+    def key(c):
+        m = re.search(r"\d+", c)
+        return (c != "scratch", int(m.group()) if m else 0, c)
+
+    return data, sorted(conds, key=key)
+
+
+def _se(x) -> float:
+    return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else float("nan")
+
+
+def per_threshold(data, order, paper: bool) -> None:
     for th in sorted(data):
         print(f"\n**Threshold {th:g} s**\n")
         print("| row | target h | total h | reached | p target (Student / Welch) | p total (Student / Welch) | paper target | paper total |")
@@ -59,17 +85,91 @@ def main(argv=None) -> int:
             v = data[th][c]
             tg = [x[0] for x in v]
             to = [x[1] for x in v]
-            se = lambda x: np.std(x, ddof=1) / np.sqrt(len(x)) if len(x) > 1 else 0.0  # noqa: E731
             if c == "scratch":
                 ps = "-", "-"
             else:
                 ps = (f"{_p(tg, [x[0] for x in base], True):.3f} / {_p(tg, [x[0] for x in base], False):.3f}",
                       f"{_p(to, [x[1] for x in base], True):.3f} / {_p(to, [x[1] for x in base], False):.3f}")
-            pp = PAPER_001.get(th) if args.paper == "001" else None
-            col = paper_col.get(c)
+            pp = PAPER_001.get(th) if paper else None
+            col = PAPER_COL.get(c)
             pt = f"{pp[col[0]]:.1f}" if pp and col else "-"
             ptot = f"{pp[col[1]]:.1f}" if pp and col else "-"
-            print(f"| {c} | {np.mean(tg):.2f} ± {se(tg):.2f} | {np.mean(to):.2f} ± {se(to):.2f} | {sum(x[2] for x in v)}/{len(v)} | {ps[0]} | {ps[1]} | {pt} | {ptot} |")
+            print(f"| {c} | {np.mean(tg):.2f} ± {_se(tg):.2f} | {np.mean(to):.2f} ± {_se(to):.2f} | {sum(x[2] for x in v)}/{len(v)} | {ps[0]} | {ps[1]} | {pt} | {ptot} |")
+
+
+def summary(data, order) -> None:
+    """Seed 001 Table 2's shape: one line per threshold, target times of every row, then the transfer rows' totals."""
+    cols = [(c, 0) for c in order] + [(c, 1) for c in order if c != "scratch"]
+    n = {c: len(next(iter(data.values()))[c]) for c in order}
+    names = [f"{LABEL.get(c, c)} {'target' if i == 0 and c != 'scratch' else 'total' if i else ''} ({n[c]})".replace("  ", " ") for c, i in cols]
+    print("| threshold | " + " | ".join(names) + " | seed 001: scratch, rho5, rho10, total rho5, total rho10 |")
+    print("| --- " * (len(cols) + 2) + "|")
+    for th in sorted(data):
+        base = [x[0] for x in data[th]["scratch"]]
+        cells = []
+        for c, i in cols:
+            x = [v[i] for v in data[th][c]]
+            cell = f"{np.mean(x):.1f} ± {_se(x):.1f}"
+            if c != "scratch":
+                cell += f" (p {_p(x, [v[i] for v in data[th]['scratch']] if i else base, True):.2f})"
+            unreached = sum(not v[2] for v in data[th][c])
+            if unreached and i == 0:
+                cell += f", {unreached} unreached"
+            cells.append(cell)
+        pp = PAPER_001.get(th)
+        print(f"| {th:.1f} s | " + " | ".join(cells) + " | " + (", ".join(f"{v:g}" for v in pp) if pp else "-") + " |")
+    if "transfer-5" in order and "transfer-10" in order:  # seed 001's third claim: rho5 beats rho10
+        print("\nrho5 against rho10, Student's p (target; total): " + "; ".join(
+            f"{th:g} s {_p(*[[v[0] for v in data[th][c]] for c in ('transfer-5', 'transfer-10')], True):.2f}, "
+            f"{_p(*[[v[1] for v in data[th][c]] for c in ('transfer-5', 'transfer-10')], True):.2f}" for th in sorted(data)))
+
+
+def plot(data, order, path, paper: bool) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ths = sorted(data)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
+    colors = {"scratch": "black", "transfer-5": "tab:blue", "transfer-10": "tab:orange"}
+    for ax, i, title in ((axes[0], 0, "4v3 (target) hours"), (axes[1], 1, "3v2 + 4v3 (total) hours")):
+        for c in order:
+            m = [np.mean([v[i] for v in data[t][c]]) for t in ths]
+            e = [_se([v[i] for v in data[t][c]]) for t in ths]
+            color = colors.get(c)
+            n = len(data[ths[0]][c])
+            ax.errorbar(ths, m, yerr=[0 if math.isnan(x) else x for x in e], marker="o", capsize=3, color=color, label=f"{LABEL.get(c, c)} (ours, {n} trials)")
+            col = PAPER_COL.get(c)
+            if paper and col:
+                pts = [(t, PAPER_001[t][col[i]]) for t in ths if t in PAPER_001]
+                if pts:
+                    ax.plot(*zip(*pts), linestyle="--", marker="o", markerfacecolor="none", color=color, label=f"{LABEL.get(c, c)} (seed 001 Table 2)")
+        ax.set_title(title)
+        ax.set_xlabel("threshold: average hold time (s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("simulated hours (mean ± SE; unreached = the cap)")
+    axes[0].legend(fontsize=8)  # scratch's total is its target time: the same line in both panels
+    fig.suptitle("Seed 001 Table 2: NEAT keepers, 3v2 -> 4v3 population transfer (rho)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", help="experiment directory with results.sqlite or results.csv")
+    ap.add_argument("--paper", choices=("001", "none"), default="001")
+    ap.add_argument("--summary", action="store_true", help="seed 001 Table 2 in one table")
+    ap.add_argument("--png", default=None, help="draw target and total hours against the threshold into this file")
+    args = ap.parse_args(argv)
+    data, order = load(args.run)
+    if args.summary:
+        summary(data, order)
+    else:
+        per_threshold(data, order, args.paper == "001")
+    if args.png:
+        plot(data, order, args.png, args.paper == "001")
     return 0
 
 
