@@ -72,7 +72,9 @@ class PDDPGConfig:
     batch_size: int = 32  # dqn-hfo kMinibatchSize
     replay_capacity: int = 500_000  # dqn-hfo memory size, FIFO
     learning_starts: int = 1_000  # dqn-hfo HEAD memory_threshold
-    update_ratio: float = 0.1  # dqn-hfo HEAD: 0.1 updates per episode step, run after each episode
+    # dqn-hfo HEAD: 0.1 updates per episode step, run after each episode.  dqn-hfo floors each episode's
+    # share (an episode under 10 steps earns none); we carry the fraction over, so updates = steps / 10.
+    update_ratio: float = 0.1
     adam_beta1: float = 0.95  # dqn-hfo solver momentum
     adam_beta2: float = 0.999  # dqn-hfo solver momentum2
     adam_eps: float = 1e-8  # Caffe's delta
