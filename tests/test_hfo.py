@@ -394,3 +394,41 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
     assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]  # the replay never wrapped: identical
     assert not (tmp_path / "cut" / "A" / "phase2.partial.npz").exists()
     assert "current" not in json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
+
+
+def _without_wall(d):
+    if isinstance(d, dict):
+        return {k: _without_wall(v) for k, v in d.items() if k != "wall_s"}
+    if isinstance(d, list):
+        return [_without_wall(v) for v in d]
+    return d
+
+
+def test_curriculum_workers_train_agents_at_once_as_one_after_another_would(tmp_path, capsys):
+    from intertask.cli import main
+    from intertask.experiments.store import lock_directory
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\neval_every = 100\neval_episodes = 2\nmax_phase_iterations = 200\n'
+                    '[learner]\nhidden = [16]\nreplay_capacity = 3000\nlearning_starts = 20\n'
+                    '[[phase]]\nphase = 1\n[[agent]]\nname = "A"\nadvance = "goal_rate"\n'
+                    '[[agent]]\nname = "B"\nadvance = "goal_rate"\n')
+    assert main(["hfo", "curriculum", str(spec), "--out", str(tmp_path / "one")]) == 0
+    assert main(["hfo", "curriculum", str(spec), "--workers", "2", "--out", str(tmp_path / "two")]) == 0
+    out = capsys.readouterr().out
+    assert "A phase 1: " in out and "B phase 1: " in out
+    for name in ("A", "B"):
+        one, two = (json.loads((tmp_path / d / name / "progress.json").read_text()) for d in ("one", "two"))
+        assert _without_wall(one) == _without_wall(two) and one["phases"][0]["steps"] >= 200
+    assert _without_wall(json.loads((tmp_path / "one/A/progress.json").read_text())) != _without_wall(
+        json.loads((tmp_path / "one/B/progress.json").read_text()))  # two agents, two seeds
+    folder = tmp_path / "three" / "A"
+    folder.mkdir(parents=True)
+    held = lock_directory(folder, "curriculum.lock", "the agent folder", "hfo curriculum run")
+    try:  # another run holds A's folder: B still trains, A is named in one line, exit 2
+        assert main(["hfo", "curriculum", str(spec), "--workers", "2", "--out", str(tmp_path / "three")]) == 2
+    finally:
+        held.close()
+    err = capsys.readouterr().err
+    assert err.startswith("intertask: error: A: ") and "is in use by another hfo curriculum run" in err and err.count("\n") == 1
+    assert not (tmp_path / "three/A/progress.json").exists() and (tmp_path / "three/B/progress.json").exists()

@@ -145,31 +145,7 @@ class ResultsStore:
 
     # ------------------------------------------------------------------ lock
     def _take_lock(self) -> None:
-        if fcntl is None:  # pragma: no cover
-            return
-        path = self.directory / LOCK_NAME
-        try:
-            f = open(path, "a+")
-        except OSError as exc:
-            raise StoreError(f"cannot lock the experiment directory {self.directory} ({path}: {exc.strerror or exc})") from None
-        try:
-            fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            f.seek(0)
-            holder = f.read().strip()
-            f.close()
-            raise StoreLocked(
-                f"{self.directory} is in use by another intertask run ({describe_holder(holder)}); "
-                f"wait for it to finish or stop it, or use another directory"
-            ) from None
-        except OSError as exc:
-            f.close()
-            raise StoreError(f"cannot lock the experiment directory {self.directory} ({path}: {exc.strerror or exc})") from None
-        f.seek(0)
-        f.truncate()
-        f.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%d %H:%M:%S"), "command": " ".join(sys.argv)}) + "\n")
-        f.flush()
-        self._lock_file = f
+        self._lock_file = lock_directory(self.directory, LOCK_NAME, "the experiment directory", "intertask run")
 
     def close(self):
         if self.db is not None:
@@ -231,6 +207,38 @@ class ResultsStore:
                 raise StoreError(f"{self.path} is damaged: the row of trial {trial} of {condition!r} is not that trial's result")
             out.append(row)
         return out
+
+
+def lock_directory(directory: Path, name: str, what: str, who: str):
+    """Hold an exclusive ``flock`` on ``directory/name`` (naming this process in it); returns the open file.
+
+    Closing the file, or the process ending however it ends, releases the lock.
+    A held lock raises ``StoreLocked`` naming its holder (``who`` says what kind
+    of run holds such a lock; ``what`` names the directory in the message).
+    """
+    if fcntl is None:  # pragma: no cover
+        return None
+    path = Path(directory) / name
+    try:
+        f = open(path, "a+")
+    except OSError as exc:
+        raise StoreError(f"cannot lock {what} {directory} ({path}: {exc.strerror or exc})") from None
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        holder = f.read().strip()
+        f.close()
+        raise StoreLocked(f"{directory} is in use by another {who} ({describe_holder(holder)}); "
+                          f"wait for it to finish or stop it, or use another directory") from None
+    except OSError as exc:
+        f.close()
+        raise StoreError(f"cannot lock {what} {directory} ({path}: {exc.strerror or exc})") from None
+    f.seek(0)
+    f.truncate()
+    f.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%d %H:%M:%S"), "command": " ".join(sys.argv)}) + "\n")
+    f.flush()
+    return f
 
 
 def describe_holder(text: str) -> str:

@@ -44,7 +44,9 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu = sub.add_parser("curriculum", help="train P-DDPG strikers through a curriculum of phases (seed 004)")
     cu.add_argument("spec", help="curriculum TOML file (experiments/seed004_table3.toml)")
     cu.add_argument("--quick", action="store_true", help="the file's [quick] settings, labelled QUICK")
-    cu.add_argument("--agent", default=None, help="run only this agent (default: every agent, one after another)")
+    cu.add_argument("--agent", default=None, help="run only this agent (default: every agent)")
+    cu.add_argument("--workers", type=int_at_least("--workers", 1), default=1,
+                    help="agents trained at once, one process and one torch thread each (default 1: one after another)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
     cu.set_defaults(func=run_curriculum_cmd)
     rp = sub.add_parser("replay", help="record striker episodes as a game log (.rcg), a PNG, a GIF and an HTML player")
@@ -91,16 +93,33 @@ def run_eval(args) -> int:
 
 
 def run_curriculum_cmd(args) -> int:
-    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+    from contextlib import closing
+
+    from intertask._pool import imap
+    from intertask.envs.hfo.curriculum import load_curriculum
 
     spec = load_curriculum(args.spec, quick=args.quick)
     names = [a.name for a in spec.agents]
     if args.agent is not None and args.agent not in names:
         raise ValueError(f"unknown agent {args.agent!r}; the spec has: {', '.join(names)}")
-    for i, name in enumerate(names):
-        if args.agent is None or name == args.agent:
-            run_curriculum(spec, i, args.out, log=lambda m: print(m, flush=True))
+    jobs = [(args.spec, args.quick, i, args.out) for i, name in enumerate(names) if args.agent is None or name == args.agent]
+    with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
+        failed = [f"{name}: {error}" for name, error in results if error is not None]
+    if failed:  # every other agent ran to its end; each failed one resumes from its last checkpoint
+        raise ValueError("; ".join(failed))
     return 0
+
+
+def _curriculum_job(spec_path, quick: bool, agent: int, out) -> tuple[str, str | None]:
+    """One agent's whole curriculum (in a worker process with --workers); bad input comes back as its line."""
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = load_curriculum(spec_path, quick=quick)
+    try:
+        run_curriculum(spec, agent, out, log=lambda m: print(m, flush=True))
+    except ValueError as exc:
+        return spec.agents[agent].name, str(exc)
+    return spec.agents[agent].name, None
 
 
 def run_replay(args) -> int:

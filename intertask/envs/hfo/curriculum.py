@@ -56,6 +56,7 @@ import numpy as np
 from intertask.envs.hfo import core
 from intertask.envs.hfo.env import HalfFieldOffense, summarize
 from intertask.envs.hfo.phases import PHASES
+from intertask.experiments.store import lock_directory
 
 _TOP_KEYS = {"curriculum", "learner", "phase", "agent", "quick"}
 _CURRICULUM_KEYS = {
@@ -291,8 +292,6 @@ class PhaseTrainer:
 
 def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print) -> dict:
     """Train agent ``agent`` of ``spec`` through its phases; returns (and writes) the per-phase record."""
-    from intertask.learners.pddpg import PDDPG, PDDPGConfig
-
     a = spec.agents[agent]
     seed = spec.base_seed * 1000 + a.seed
     out = Path(out_dir) / a.name if out_dir is not None else None
@@ -303,6 +302,18 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
             out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ValueError(f"--out {out_dir}: cannot create {out} ({exc.strerror})") from None
+    # one run per agent folder: a second run (another shell, or --workers) would overwrite its checkpoints
+    lock = lock_directory(out, "curriculum.lock", "the agent folder", "hfo curriculum run") if out is not None else None
+    try:
+        return _train_agent(spec, a, seed, out, log)
+    finally:
+        if lock is not None:
+            lock.close()
+
+
+def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None, log) -> dict:
+    from intertask.learners.pddpg import PDDPG, PDDPGConfig
+
     progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed, "phases": []}
     learner = None
     if out is not None and (out / "progress.json").is_file():
