@@ -360,10 +360,16 @@ def test_an_object_array_is_refused_not_unpickled(tmp_path):
     (NeuralSarsa, {"n_hidden": float("inf")}, "n_hidden must be a positive integer"),
 ])
 def test_absurd_learner_options_are_refused_before_allocation(cls, options, expected):
-    t0 = time.perf_counter()
-    with pytest.raises(ValueError, match=expected):
-        cls(SPEC, **options)
-    assert time.perf_counter() - t0 < 5.0
+    import tracemalloc
+
+    tracemalloc.start()  # numpy reports its buffers to tracemalloc: a refused learner allocated nothing large
+    try:
+        with pytest.raises(ValueError, match=expected):
+            cls(SPEC, **options)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20
 
 
 def test_a_replay_archive_missing_an_array_is_one_line(tmp_path):
