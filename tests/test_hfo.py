@@ -229,6 +229,8 @@ def test_save_load_round_trip_with_replay(tmp_path):
 
 
 def test_same_seed_same_result_and_carry():
+    import copy
+
     a, b = PDDPG(59, seed=7, config=SMALL), PDDPG(59, seed=7, config=SMALL)
     ta, tb = _one_episode(a), _one_episode(b)
     assert ta.steps == tb.steps and np.array_equal(a.replay.arrays()["a"], b.replay.arrays()["a"])
@@ -237,6 +239,71 @@ def test_same_seed_same_result_and_carry():
     assert info["replay_size"] == a.replay.size and c.n_steps == a.n_steps
     obs = np.zeros((1, 59), np.float32)
     assert np.array_equal(a.actor_outputs(obs), c.actor_outputs(obs))
+    for name, net in a._nets().items():  # every network, both optimisers and the replay contents are carried
+        for k, v in net.state_dict().items():
+            assert np.array_equal(v.numpy(), c._nets()[name].state_dict()[k].numpy()), (name, k)
+    for oa, oc in ((a.actor_opt, c.actor_opt), (a.critic_opt, c.critic_opt)):
+        sa, sc = oa.state_dict()["state"], oc.state_dict()["state"]
+        assert sa and sa.keys() == sc.keys()
+        for i in sa:
+            assert all(np.array_equal(np.asarray(sa[i][k]), np.asarray(sc[i][k])) for k in ("step", "exp_avg", "exp_avg_sq"))
+    for k, v in a.replay.arrays().items():
+        assert np.array_equal(v, c.replay.arrays()[k])
+    c.rng = copy.deepcopy(a.rng)  # the minibatch draws are the target's own: given the source's, it goes on as the source
+    assert c.update() == a.update()
+
+
+def test_replay_labels_each_transition_with_its_monte_carlo_return():
+    from intertask.learners.pddpg import ReplayMemory
+
+    m = ReplayMemory(4, 2, 10)
+    z = np.zeros((3, 2), np.float32)
+    m.add_episode(z, np.zeros((3, 10), np.float32), np.array([0.0, 1.0, 5.0], np.float32), z, np.array([0, 0, 1], bool), 0.5)
+    assert np.allclose(m.arrays()["G"], [0.0 + 0.5 * (1.0 + 0.5 * 5.0), 1.0 + 0.5 * 5.0, 5.0])
+    m.add_episode(z[:2], np.zeros((2, 10), np.float32), np.array([2.0, 0.0], np.float32), z[:2], np.array([0, 1], bool), 0.5)
+    assert m.size == 4 and np.allclose(m.arrays()["G"], [3.5, 5.0, 2.0, 0.0])  # FIFO: the oldest (1.75) went first
+
+
+def test_one_update_follows_the_equations_of_the_module_docstring():
+    import copy
+
+    L = PDDPG(59, seed=3, config=SMALL)
+    rng = np.random.default_rng(0)
+    n = 200
+    L.replay.add_episode(rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.uniform(-1, 1, (n, 10)).astype(np.float32),
+                         rng.uniform(0, 5, n).astype(np.float32), rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.random(n) < 0.2, L.config.gamma)
+    torch, cfg = L.torch, L.config
+    before = {k: copy.deepcopy(net) for k, net in L._nets().items()}
+    s, a, r, G, s2, done = (torch.as_tensor(x) for x in L.replay.sample(copy.deepcopy(L.rng), cfg.batch_size))
+    with torch.no_grad():  # y = beta G + (1 - beta)(r + gamma (1 - done) Q'(s', mu'(s'))), from the nets before the update
+        q_next = before["critic_target"](torch.cat([s2, before["actor_target"](s2)], 1)).squeeze(1)
+        y = cfg.beta * G + (1 - cfg.beta) * (r + cfg.gamma * (~done).float() * q_next)
+        q = before["critic"](torch.cat([s, a], 1)).squeeze(1)
+    info = L.update()
+    assert np.isclose(info["critic_loss"], float(0.5 * ((q - y) ** 2).mean()), rtol=1e-5)
+    assert np.isclose(info["q"], float(q.mean()), rtol=1e-5)
+    for online, target in (("actor", "actor_target"), ("critic", "critic_target")):  # soft updates after the step
+        new, old, tgt = L._nets()[online].state_dict(), before[target].state_dict(), L._nets()[target].state_dict()
+        for k in tgt:
+            assert np.allclose(tgt[k].numpy(), (1 - cfg.tau) * old[k].numpy() + cfg.tau * new[k].numpy(), atol=1e-7)
+        assert any(not np.array_equal(new[k].numpy(), before[online].state_dict()[k].numpy()) for k in new)  # it stepped
+
+
+def test_exploration_anneals_over_agent_actions_and_updates_come_at_the_ratio():
+    L = PDDPG(59, seed=0, config=SMALL)
+    for steps, eps in ((0, 1.0), (5_000, 0.55), (10_000, 0.1), (50_000, 0.1)):
+        L.n_steps = steps
+        assert np.isclose(L.epsilon, eps)
+    rng = np.random.default_rng(0)
+
+    def episode(k):
+        return L.end_episode(rng.random((k, 59)).astype(np.float32), rng.random((k, 10)).astype(np.float32), np.zeros(k, np.float32),
+                             rng.random((k, 59)).astype(np.float32), np.zeros(k, bool))
+
+    assert episode(49) == 0 and L.n_updates == 0  # below learning_starts (50): stored; its 4 updates are not owed later
+    assert episode(6) == 1 and L.n_updates == 1  # 0.9 left + 0.6 = 1.5: one update, half of one owed
+    assert episode(5) == 1 and L.n_updates == 2  # 0.5 + 0.5
+    assert episode(38) == 3 and np.isclose(L.update_credit, 0.8)
 
 
 def test_curriculum_file_and_resume(tmp_path):
