@@ -174,3 +174,37 @@ def test_spec_refuses_bad_neat_protocol_options(tmp_path):
     for quick in (False, True):
         spec = load_spec("experiments/seed002_keepaway_neat.toml", quick=quick)
         assert [c.label for c in spec.conditions] == ["0 (scratch)", "5", "10", "5 rho_I", "5 rho_L"] and spec.cap == "total"
+
+
+def test_fitness_is_each_genomes_mean_hold_time_and_the_champion_is_replayed_apart():
+    from intertask.envs.keepaway.generations import CHAMPION_WORLDS
+
+    task = _task(seed=4)
+    pop = NEATPopulation.build(task, seed=4, pop_size=10)
+    nets = pop.networks()
+    told = []
+    tell = pop.tell
+    pop.tell = lambda fitness: (told.append(np.array(fitness)), tell(fitness))[1]
+    tr = PopulationTrainer(task, pop, 4, episodes=35, champion_episodes=40)
+    tr.run(episodes=1)
+    shares = tr.shares(10)
+    assert shares.tolist() == [4] * 5 + [3] * 5  # 35 episodes split as evenly as they go
+    direct = play(task, nets, np.arange(10), shares, 4, 0)  # generation 0's streams
+    fitness = np.array([direct.hold_s(g).mean() for g in range(10)])
+    assert np.array_equal(told[0], fitness)
+    assert tr.log.best_fitness[0] == fitness.max() and tr.log.mean_fitness[0] == pytest.approx(fitness.mean())
+    assert tr.training_cycles == direct.cycles  # training time: the fitness episodes only
+    champ = int(np.argmax(fitness))
+    per_world = 40 // CHAMPION_WORLDS
+    again = play(task, nets.take([champ]), np.zeros(CHAMPION_WORLDS, np.int64), np.full(CHAMPION_WORLDS, per_world), 4, 10)
+    assert tr.log.scores[0] == pytest.approx(again.durations[:, :per_world].mean() / 10.0)
+    assert tr.log.scores[0] != pytest.approx(fitness.max())  # new episodes, not the fitness episodes again
+
+
+def test_neat_keepers_hold_the_ball_longer_after_a_few_generations():
+    task = _task(seed=1)
+    pop = NEATPopulation.build(task, seed=1, pop_size=20)
+    tr = PopulationTrainer(task, pop, 1, episodes=200, champion_episodes=100)
+    tr.run(episodes=8)
+    first, late = tr.log.mean_fitness[0], float(np.mean(tr.log.mean_fitness[4:]))
+    assert late > first + 1.0, (first, tr.log.mean_fitness)  # fresh networks hold about 5.5 s; bred ones above 7 s
