@@ -251,6 +251,17 @@ def test_a_network_with_a_hidden_node():
         eval_bias=np.zeros(2), eval_response=np.ones(2), eval_activation=np.zeros(2, np.int64),
         link_start=np.array([0, 1, 2]), link_src=np.array([0, 16]), link_weight=np.array([1.0, -1.0]),
     )
+    from intertask.networks import network_outputs
+
+    rng = np.random.default_rng(0)
+    for x in rng.uniform(0, 5, (5, 8)):  # the hidden node passes -x0 to output 4 (node 12); every other output reads 0
+        want = np.zeros(8)
+        want[4] = -x[0]
+        assert np.allclose(net.activate(0, x), want)
+        compiled = np.zeros(8)
+        network_outputs(0, x, 1.0, 8, net.eval_start, net.eval_node, net.eval_bias, net.eval_response, net.eval_activation,
+                        net.link_start, net.link_src, net.link_weight, np.zeros(17), compiled)
+        assert np.allclose(compiled, want)
     # with type-1 jobs young and queued, every bin but job2_age0-49 reads 0 and ties break at random: a legal policy
     assert np.isfinite(evaluate_networks(task, net, 3, seed=0)).all()
     with pytest.raises(ValueError, match="a link comes from a node outside its network"):
