@@ -79,6 +79,8 @@ def test_a_saved_learner_replays_and_a_wrong_one_is_refused(tmp_path):
     path = PDDPG(59, seed=1, config=small).save(tmp_path / "striker.npz")
     r = record_hfo(str(path), phase=1, episodes=1, seed=0, observation="partial")
     assert r.striker == "striker.npz" and r.n_frames == r.durations[0] + 1
+    hand = record_hfo("hand", phase=1, episodes=1, seed=0, observation="partial")
+    assert np.array_equal(hand.ball[0], r.ball[0]) and not np.array_equal(hand.ball[: r.n_frames], r.ball[: hand.n_frames])
     with pytest.raises(ValueError, match="59 features; this task has 68"):
         record_hfo(str(path), phase=1, goalie="stationary")
 

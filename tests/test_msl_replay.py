@@ -57,6 +57,10 @@ def test_a_learned_network_replays_and_another_skills_is_refused(tmp_path):
     path = learner.save(tmp_path / "rotate.npz")
     rep = record_skill("rotate", str(path), episodes=1, seed=0)
     assert rep.n_frames == 70 and rep.controller == "rotate.npz"
+    hand = record_skill("rotate", "hand", episodes=1, seed=0)
+    assert np.array_equal(hand.robot[0], rep.robot[0])  # the same start ...
+    assert not np.array_equal(hand.robot, rep.robot)  # ... played by the network, not by the stand-in
+    assert np.array_equal(record_skill("rotate", str(path), episodes=1, seed=0).robot, rep.robot)
     with pytest.raises(ValueError, match="network of the 'rotate' skill, not 'dribble'"):
         record_skill("dribble", str(path))
     with pytest.raises(ValueError, match="episodes must be a whole number >= 1"):
