@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -42,6 +43,35 @@ def test_features_count_and_range(goalie, n):
         task.reset(status != core.IN_GAME)
     if goalie == "stationary":
         assert np.allclose(obs[:, 66], 0.01)  # the goalie's unum / 100
+
+
+def test_features_of_a_hand_placed_field_follow_hfos_encoding():
+    """The low-level features by name, worked out from HFO's encoding (research notes, section A.2)."""
+    t = HalfFieldOffense(phase=5, goalie="none", seed=0)
+    _place(t, ball=(34.0, 8.0), ball_vel=(1.0, 0.0), striker=(30.0, 5.0))
+    t.state.body[0, 0] = 90.0
+    core.write_features(t.params, t.cfg, t.state, 0)
+    f = dict(zip(t.feature_names(), t.state.obs[0]))
+    dmax = math.hypot(52.5, 34.0)  # the paper era's maxHFODist
+
+    def landmark(name, x, y):  # (sin, cos) of the direction relative to the body, then 1 - d/dmax on [-1, 1]
+        ang = math.radians(math.degrees(math.atan2(y - 5.0, x - 30.0)) - 90.0)
+        assert (f[f"{name}_sin"], f[f"{name}_cos"]) == pytest.approx((math.sin(ang), math.cos(ang)), abs=1e-9)
+        assert f[f"{name}_proximity"] == pytest.approx(2.0 * (1.0 - math.hypot(x - 30.0, y - 5.0) / dmax) - 1.0)
+
+    assert (f["self_body_sin"], f["self_body_cos"]) == pytest.approx((1.0, 0.0), abs=1e-12)
+    assert f["self_pos_valid"] == f["ball_pos_valid"] == f["ball_vel_valid"] == 1.0 and f["kickable"] == -1.0
+    landmark("ball", 34.0, 8.0)  # 5 m away, 53.13 degrees to the body's right: (-0.8, 0.6)
+    assert (f["ball_sin"], f["ball_cos"]) == pytest.approx((-0.8, 0.6))
+    landmark("goal_centre", 52.5, 0.0)
+    assert f["ball_speed"] == pytest.approx(2.0 * 1.0 / 5.0 - 1.0)  # norm [0, 5]
+    assert (f["ball_vel_sin"], f["ball_vel_cos"]) == pytest.approx((0.0, 1.0), abs=1e-12)  # global: along +x
+    assert f["oob_right"] > f["oob_left"] and f["oob_bottom"] > f["oob_top"]  # 22.5 m from the goal line, 29 m from y = 34
+    _place(t, ball=(30.5, 5.0), striker=(30.0, 5.0))
+    core.write_features(t.params, t.cfg, t.state, 0)
+    f = dict(zip(t.feature_names(), t.state.obs[0]))
+    assert f["kickable"] == 1.0 and f["colliding_ball"] == -1.0  # within the kickable margin, not touching
+
 
 
 def test_episode_ends_on_constructed_cases():
