@@ -281,3 +281,42 @@ def test_msl_train_writes_a_row_and_a_network_per_iteration_and_eval_reads_it(tm
     (tmp_path / "file").write_text("")
     assert main(["msl", "train", "--skill", "rotate", "--iterations", "1", "--out", str(tmp_path / "file")]) != 0
     assert "exists and is not a directory" in capsys.readouterr().err
+
+
+def test_each_inner_loop_fits_the_rules_targets_and_the_hint_patterns(monkeypatch):
+    """What iterate() hands to RPROP: every stored tuple with its rule's target, then the hints at 0 (seed 003 §4.5.3)."""
+    from intertask.learners import nfq as nfq_module
+
+    fits = []
+    real = nfq_module.irprop_minus
+
+    def spy(net, x, y, epochs):
+        fits.append((net, x.copy(), y.copy()))
+        return real(net, x, y, epochs)
+
+    monkeypatch.setattr(nfq_module, "irprop_minus", spy)
+    task = RotateTask(seed=2)
+    hints = task.hint_states
+    for rule, targets_of in (("qbatch", nfq_module.qbatch_targets), ("qlearning", nfq_module.qlearning_targets)):
+        fits.clear()
+        L = NFQ.build(task, seed=2, inner_loops=2, epochs=3, rule=rule)
+        L.iterate(task.gather)
+        batch = L.experience
+        states = np.concatenate([ep.states[:-1] for ep in batch])
+        n_tuples, n_hints = len(states), len(hints) * nfq_module.HINT_COPIES * len(task.action_values)  # 100 per action
+        assert len(fits) == 2 and all(len(y) == n_tuples + n_hints for _, _, y in fits)
+        _, x, y = fits[1]
+        assert np.all(y[n_tuples:] == 0.0)  # hint-to-goal patterns: target 0
+        assert np.allclose(x[n_tuples:], L._scale(L._inputs(np.repeat(hints, nfq_module.HINT_COPIES, axis=0))))
+        # rebuild the first loop's targets from a fresh learner of the same seed, and check the scaling of y
+        M = NFQ.build(task, seed=2, inner_loops=1, epochs=3, rule=rule)
+        next_states = np.concatenate([ep.states[1:] for ep in batch])
+        want = targets_of(np.concatenate([ep.costs for ep in batch]), M.q_values(next_states).min(axis=1),
+                          np.cumsum([len(ep) for ep in batch]), np.array([ep.terminal for ep in batch]), M.gamma)
+        y0 = fits[0][2]  # the first inner loop's targets come from Q_0, normalised to [0, 1]
+        assert np.allclose(y0[:n_tuples], want / max(want.max(), 1e-12))
+    fits.clear()
+    L = NFQ.build(task, seed=2, inner_loops=1, epochs=3, qmin=True)
+    L.iterate(task.gather)
+    y = fits[0][2]
+    assert y[: len(y) - len(hints) * nfq_module.HINT_COPIES * len(task.action_values)].min() == 0.0  # Q-min: a 0 among the targets
