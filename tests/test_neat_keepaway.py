@@ -101,6 +101,29 @@ def test_rho_h_and_rho_i_translate_a_keepaway_population():
         else:  # unmapped K4 / T3 inputs and pass(K4) get from-scratch random links
             assert (k4, 0) in g_t.connections and (-1, 3) in g_t.connections
             assert info["links_filled"] > 0
+        # Algorithm 1 in every genome: a link between two mapped nodes carries the weight of the link between their images
+        mapping = keepaway_mapping(src_task, tgt_task, incomplete=incomplete)
+        a_s, a_t = list(src_task.actions), list(tgt_task.actions)
+
+        def psi(node):
+            if node < 0:  # input -(i+1): target variable i
+                image = mapping.chi_x.get(v_t[-node - 1])
+                return None if image is None else -(v_s.index(image) + 1)
+            if node < len(a_t):  # output k: target action k
+                image = mapping.chi_a.get(a_t[node])
+                return None if image is None else a_s.index(image)
+            return node  # hidden nodes: the identity (delta)
+
+        copied = 0
+        for gs, gt in zip(src.genomes, tgt.genomes):
+            for (i, o), link in gt.connections.items():
+                image = (psi(i), psi(o))
+                if None not in image and image in gs.connections:
+                    assert link.weight == gs.connections[image].weight
+                    copied += 1
+                elif not incomplete:
+                    raise AssertionError(f"rho_H made link {(i, o)} whose image {image} is not a source link")
+        assert copied >= 6 * 3 * 13  # every source link reappears at least once per genome
 
 
 def test_learned_mapping_on_a_small_seeded_case():
