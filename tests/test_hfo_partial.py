@@ -78,6 +78,11 @@ def test_a_close_ball_outside_the_cone_is_felt_without_its_velocity():
     t = _placed(ball=(18.0, 0.5), ball_vel=(0.3, 0.0))  # 2.06 m behind, within visible_distance (3 m)
     S = t.state
     assert S.ball_count[0, 0] == 0 and S.ball_count[0, 1] > 0  # position sent, change information not
+    o = S.obs[0]
+    assert o[BALL_VALID] == 1.0 and o[BALL_VEL_VALID] == -1.0  # HFO's flags: position valid, velocity not
+    assert np.all(o[BALL_VEL_VALID + 1: BALL_VEL_VALID + 4] == 0.0)  # an invalid velocity is written as 0
+    est = S.bel_ball_pos[0]
+    assert math.hypot(est[0] - 18.0, est[1] - 0.5) < 0.2  # felt where it is, within the quantisation
 
 
 def test_the_view_widens_when_the_ball_is_lost_and_sees_come_every_third_cycle():
@@ -121,7 +126,8 @@ def test_the_hand_striker_on_its_world_model_still_scores_and_plays_other_episod
     full = evaluate_builtin("hand", phase=5, goalie="none", episodes=200, seed=1, n_worlds=16)
     part = evaluate_builtin("hand", phase=5, goalie="none", episodes=200, seed=1, n_worlds=16, observation="partial")
     assert part["goal_rate"] >= 0.9 and part["timeout"] < 0.05
-    assert part != full  # it decides on noisy estimates, and the preprocess sometimes overrides it
+    # it decides on noisy estimates, and the preprocess turns it to a ball it lost: it needs longer to score
+    assert part["mean_cycles"] > full["mean_cycles"]
 
 
 def test_unknown_observation_and_phase_threshold_are_refused_in_one_line(tmp_path):
