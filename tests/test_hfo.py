@@ -484,6 +484,11 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
         run_curriculum(s, 0, tmp_path / "cut", log=kill_in_phase_2)
     saved = json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
     assert [p["phase"] for p in saved["phases"]] == [1] and saved["current"]["phase"] == 2
+    from intertask.envs.hfo.report import load_run, phase_in_progress, report_text
+
+    cur = phase_in_progress(load_run(tmp_path / "cut")["A"])  # the report shows the phase as of its checkpoint
+    assert cur["phase"] == 2 and cur["phase_steps"] >= 300 and cur["evaluations"][0]["cumulative_steps"] == saved["phases"][0]["steps"] + saved["current"]["trainer"]["rows"][0]["steps"]
+    assert "phase 2 in progress (its last checkpoint): " in report_text(load_run(tmp_path / "cut"))
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
     assert any(m.startswith("A: resuming phase 2 at ") for m in lines)

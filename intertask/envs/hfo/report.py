@@ -3,7 +3,8 @@
 A run directory holds one folder per agent with its ``progress.json``
 (:func:`intertask.envs.hfo.curriculum.run_curriculum`).  The report gives,
 per agent, the cumulative iterations (agent actions and network updates) at
-which each phase first reached its threshold, beside the paper's Table 3
+which each phase first reached its threshold (and a phase still training, as
+of its last checkpoint), beside the paper's Table 3
 (empty goal: the full-observation column at the end of Phase 5, the partial
 column at the end of Phase 6) or Table 4 (defended goal, the last phase);
 the figure plots every greedy evaluation's goal rate against cumulative
@@ -55,6 +56,20 @@ def phase_rows(progress: dict) -> list[dict]:
     return rows
 
 
+def phase_in_progress(progress: dict) -> dict | None:
+    """The phase being trained, as of its last checkpoint (``progress["current"]``), or None."""
+    cur = progress.get("current")
+    if not cur:
+        return None
+    steps0 = sum(ph["steps"] for ph in progress["phases"])
+    updates0 = sum(ph["updates"] for ph in progress["phases"])
+    tr = cur["trainer"]
+    evals = [{**e, "cumulative_steps": steps0 + e["steps"], "cumulative_updates": updates0 + e["updates"]} for e in tr["rows"]]
+    return {"phase": cur["phase"], "phase_steps": tr["steps"], "phase_updates": tr["updates"], "wall_s": cur["wall_s"],
+            "best_goal_rate": max((e["goal_rate"] for e in evals), default=None),
+            "last_goal_rate": evals[-1]["goal_rate"] if evals else None, "evaluations": evals}
+
+
 def _k(v):
     return "-" if v is None else f"{v / 1000:,.0f}"
 
@@ -70,6 +85,10 @@ def report_text(runs: dict[str, dict]) -> str:
             got = f"{_k(r['cumulative_steps'])} / {_k(r['cumulative_updates'])}" if r["reached"] else f"not reached (best {r['best_goal_rate']})"
             lines.append(f"  phase {r['phase']} ({r['observation']}, goalie {r['goalie']}, to {r['threshold']:.2f}): {got};"
                          f" {r['phase_steps']:,} steps in {r['wall_s']:.0f} s")
+        cur = phase_in_progress(prog)
+        if cur is not None:
+            lines.append(f"  phase {cur['phase']} in progress (its last checkpoint): {cur['phase_steps']:,} steps, {cur['phase_updates']:,} updates"
+                         f" in {cur['wall_s']:.0f} s; greedy goal rate best {cur['best_goal_rate']}, last {cur['last_goal_rate']}")
         if name in PAPER_TABLE3:
             full, partial = PAPER_TABLE3[name]
             lines.append(f"  the paper's Table 3: full observation {full:,}, partial {partial:,}")
@@ -80,7 +99,7 @@ def report_text(runs: dict[str, dict]) -> str:
 
 
 def report_json(runs: dict[str, dict]) -> dict:
-    return {name: {"advance": prog["advance"], "seed": prog["seed"], "phases": phase_rows(prog),
+    return {name: {"advance": prog["advance"], "seed": prog["seed"], "phases": phase_rows(prog), "in_progress": phase_in_progress(prog),
                    "paper_table3": PAPER_TABLE3.get(name), "paper_table4": PAPER_TABLE4.get(name)} for name, prog in runs.items()}
 
 
@@ -101,6 +120,11 @@ def write_figure(runs: dict[str, dict], path, unit: str = "steps") -> Path:
             ax.axvline(x0 / 1000, color="grey", ls=":", lw=0.8)
             ax.text(x0 / 1000, 1.02, f"P{ph['phase']}", fontsize=7, color="grey")
             x0 += ph["steps"] if unit == "steps" else ph["updates"]
+        cur = phase_in_progress(prog)
+        if cur is not None:  # drawn as far as its last checkpoint
+            ax.plot([e[key] / 1000 for e in cur["evaluations"]], [e["goal_rate"] for e in cur["evaluations"]], color="C0", lw=1.2, alpha=0.6)
+            ax.axvline(x0 / 1000, color="grey", ls=":", lw=0.8)
+            ax.text(x0 / 1000, 1.02, f"P{cur['phase']} (in progress)", fontsize=7, color="grey")
         if name in PAPER_TABLE3:
             full, partial = PAPER_TABLE3[name]
             ax.plot([full, partial], [1.0, 1.0], "*", color="C3", ms=9, label="seed 004 Table 3 (full, partial)")
