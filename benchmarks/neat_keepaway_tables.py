@@ -54,12 +54,15 @@ def load(run) -> tuple[dict, list]:
     if (run / "results.sqlite").exists():
         from intertask.experiments.store import ResultsStore
 
-        for r in ResultsStore(run, readonly=True).rows():
+        with ResultsStore(run, readonly=True) as store:
+            rows = store.rows()
+        for r in rows:
             for k, tg in r["target_hours"].items():
                 data[float(k)][r["condition"]].append((float(tg), float(r["total_hours"][k]), bool(r["reached"][k])))
     elif (run / "results.csv").exists():
-        for r in csv.DictReader(open(run / "results.csv")):
-            data[float(r["threshold_s"])][r["condition"]].append((float(r["target_hours"]), float(r["total_hours"]), r["reached"] == "1"))
+        with open(run / "results.csv", newline="") as f:
+            for r in csv.DictReader(f):
+                data[float(r["threshold_s"])][r["condition"]].append((float(r["target_hours"]), float(r["total_hours"]), r["reached"] == "1"))
     else:
         raise SystemExit(f"{run}: neither results.sqlite nor results.csv is there")
     conds = {c for per in data.values() for c in per}
@@ -117,7 +120,8 @@ def summary(data, order) -> None:
                 cell += f", {unreached} unreached"
             cells.append(cell)
         pp = PAPER_001.get(th)
-        print(f"| {th:.1f} s | " + " | ".join(cells) + " | " + (", ".join(f"{v:g}" for v in pp) if pp else "-") + " |")
+        label = f"{th:.1f}" if round(th, 1) == th else f"{th:g}"  # 7.0 as the paper writes it, 7.25 in full
+        print(f"| {label} s | " + " | ".join(cells) + " | " + (", ".join(f"{v:g}" for v in pp) if pp else "-") + " |")
     if "transfer-5" in order and "transfer-10" in order:  # seed 001's third claim: rho5 beats rho10
         print("\nrho5 against rho10, Student's p (target; total): " + "; ".join(
             f"{th:g} s {_p(*[[v[0] for v in data[th][c]] for c in ('transfer-5', 'transfer-10')], True):.2f}, "

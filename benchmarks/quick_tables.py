@@ -24,6 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from intertask._argtypes import int_at_least
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # (label, intertask arguments before --out); the curricula take --out themselves, the harness specs too
@@ -47,7 +49,7 @@ RUNS = [
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2, help="--workers of each run (default 2)")
+    ap.add_argument("--workers", type=int_at_least("--workers", 0), default=2, help="--workers of each run (default 2; 0: all cores)")
     ap.add_argument("--only", default=None, help="comma-separated labels or label prefixes (default: every spec)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)

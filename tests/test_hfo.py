@@ -73,7 +73,6 @@ def test_features_of_a_hand_placed_field_follow_hfos_encoding():
     assert f["kickable"] == 1.0 and f["colliding_ball"] == -1.0  # within the kickable margin, not touching
 
 
-
 def test_episode_ends_on_constructed_cases():
     t = HalfFieldOffense(phase=5, goalie="none")
     _place(t, (52.0, 1.0), (2.0, 0.0))
@@ -381,6 +380,9 @@ advance = "goal_rate"
         spec.write_text(quick.replace(*edit))  # a phase the quick run leaves out is checked all the same
         with pytest.raises(ValueError, match=message):
             load_curriculum(spec, quick=True)
+    spec.write_text(body + '[[agent]]\nname = "A"\nadvance = "iterations"\n')
+    with pytest.raises(ValueError, match="two \\[\\[agent\\]\\] entries are named 'A'"):
+        load_curriculum(spec)  # they would train into one folder
     spec.write_text(body)
     (tmp_path / "a_file").write_text("")
     with pytest.raises(ValueError, match="a_file exists and is not a directory"):
@@ -534,3 +536,6 @@ def test_curriculum_workers_train_agents_at_once_as_one_after_another_would(tmp_
     err = capsys.readouterr().err
     assert err.startswith("intertask: error: A: ") and "is in use by another hfo curriculum run" in err and err.count("\n") == 1
     assert not (tmp_path / "three/A/progress.json").exists() and (tmp_path / "three/B/progress.json").exists()
+    (tmp_path / "file").write_text("")
+    assert main(["hfo", "curriculum", str(spec), "--out", str(tmp_path / "file")]) == 2  # said once, not once per agent
+    assert capsys.readouterr().err == f"intertask: error: --out {tmp_path / 'file'} exists and is not a directory\n"

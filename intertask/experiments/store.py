@@ -234,10 +234,14 @@ def lock_directory(directory: Path, name: str, what: str, who: str):
     except OSError as exc:
         f.close()
         raise StoreError(f"cannot lock {what} {directory} ({path}: {exc.strerror or exc})") from None
-    f.seek(0)
-    f.truncate()
-    f.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%d %H:%M:%S"), "command": " ".join(sys.argv)}) + "\n")
-    f.flush()
+    try:
+        f.seek(0)
+        f.truncate()
+        f.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%d %H:%M:%S"), "command": " ".join(sys.argv)}) + "\n")
+        f.flush()
+    except OSError as exc:  # e.g. a full disk: the lock is dropped with the file
+        f.close()
+        raise StoreError(f"cannot lock {what} {directory} ({path}: {exc.strerror or exc})") from None
     return f
 
 

@@ -73,7 +73,8 @@ class PDDPGConfig:
     replay_capacity: int = 500_000  # dqn-hfo memory size, FIFO
     learning_starts: int = 1_000  # dqn-hfo HEAD memory_threshold
     # dqn-hfo HEAD: 0.1 updates per episode step, run after each episode.  dqn-hfo floors each episode's
-    # share (an episode under 10 steps earns none); we carry the fraction over, so updates = steps / 10.
+    # share (an episode under 10 steps earns none); we carry the fraction over, so once learning has
+    # started (learning_starts) updates come at exactly one per 10 steps.
     update_ratio: float = 0.1
     adam_beta1: float = 0.95  # dqn-hfo solver momentum
     adam_beta2: float = 0.999  # dqn-hfo solver momentum2

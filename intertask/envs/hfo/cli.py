@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 from intertask._argtypes import int_at_least
 
@@ -45,8 +46,8 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu.add_argument("spec", help="curriculum TOML file (experiments/seed004_table3.toml)")
     cu.add_argument("--quick", action="store_true", help="the file's [quick] settings, labelled QUICK")
     cu.add_argument("--agent", default=None, help="run only this agent (default: every agent)")
-    cu.add_argument("--workers", type=int_at_least("--workers", 1), default=1,
-                    help="agents trained at once, one process and one torch thread each (default 1: one after another)")
+    cu.add_argument("--workers", type=int_at_least("--workers", 0), default=1,
+                    help="agents trained at once, one process and one torch thread each (default 1: one after another; 0: all cores)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
     cu.set_defaults(func=run_curriculum_cmd)
     rp = sub.add_parser("replay", help="record striker episodes as a game log (.rcg), a PNG, a GIF and an HTML player")
@@ -102,7 +103,11 @@ def run_curriculum_cmd(args) -> int:
     names = [a.name for a in spec.agents]
     if args.agent is not None and args.agent not in names:
         raise ValueError(f"unknown agent {args.agent!r}; the spec has: {', '.join(names)}")
-    jobs = [(args.spec, args.quick, i, args.out) for i, name in enumerate(names) if args.agent is None or name == args.agent]
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():  # once, before any agent starts
+        raise ValueError(f"--out {args.out} exists and is not a directory")
+    # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
+    jobs = [(spec, i, args.out) for i, name in enumerate(names) if args.agent is None or name == args.agent]
     with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
         failed = [f"{name}: {error}" for name, error in results if error is not None]
     if failed:  # every other agent ran to its end; each failed one resumes from its last checkpoint
@@ -110,22 +115,19 @@ def run_curriculum_cmd(args) -> int:
     return 0
 
 
-def _curriculum_job(spec_path, quick: bool, agent: int, out) -> tuple[str, str | None]:
+def _curriculum_job(spec, agent: int, out) -> tuple[str, str | None]:
     """One agent's whole curriculum (in a worker process with --workers); bad input comes back as its line."""
-    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+    from intertask.envs.hfo.curriculum import run_curriculum
 
-    spec = load_curriculum(spec_path, quick=quick)
     try:
         run_curriculum(spec, agent, out, log=lambda m: print(m, flush=True))
-    except ValueError as exc:
+    except (ValueError, FileNotFoundError) as exc:
         return spec.agents[agent].name, str(exc)
     return spec.agents[agent].name, None
 
 
 def run_replay(args) -> int:
     """Record first (a bad striker file or option fails before anything is written), then write the asked formats."""
-    from pathlib import Path
-
     from intertask.viz.hfo import record_hfo, write_hfo_gif, write_hfo_html, write_hfo_png, write_hfo_rcg
 
     out = Path(args.out)

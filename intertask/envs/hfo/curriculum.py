@@ -163,6 +163,8 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
             raise ValueError(f"{path}: [[agent]] number {i + 1} needs a name")
         if a.get("advance") not in ("goal_rate", "iterations"):
             raise ValueError(f"{path}: agent {a.get('name')!r}: advance must be 'goal_rate' or 'iterations', got {a.get('advance')!r}")
+        if any(b.name == a["name"] for b in ag):  # each agent trains into its own folder, named after it
+            raise ValueError(f"{path}: two [[agent]] entries are named {a['name']!r}")
         ag.append(AgentSpec(a["name"], a["advance"], int(a.get("seed", i))))  # default seed: its place in the file
     every_phase = tuple(ps)
     if quick:
@@ -290,6 +292,13 @@ class PhaseTrainer:
                     return
 
 
+def _write_progress(out: Path, progress: dict) -> None:
+    """progress.json, replaced whole: a run killed mid-write, or a report reading it, never sees half a file."""
+    tmp = out / "progress.json.tmp"
+    tmp.write_text(json.dumps(progress, indent=1))
+    tmp.replace(out / "progress.json")
+
+
 def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print) -> dict:
     """Train agent ``agent`` of ``spec`` through its phases; returns (and writes) the per-phase record."""
     a = spec.agents[agent]
@@ -357,8 +366,8 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             if partial is not None and spec.checkpoint_every > 0 and tr.time >= next_checkpoint[0] and not reached:
                 next_checkpoint[0] = tr.time + spec.checkpoint_every
                 tr.learner.save(partial)  # weights, Adam, replay, counters and RNGs; then the trainer's state
-                (out / "progress.json").write_text(json.dumps({**progress, "current": {
-                    "phase_index": i, "phase": ph.phase, "wall_s": round(time.perf_counter() - t0, 1), "trainer": tr.state()}}, indent=1))
+                _write_progress(out, {**progress, "current": {
+                    "phase_index": i, "phase": ph.phase, "wall_s": round(time.perf_counter() - t0, 1), "trainer": tr.state()}})
             return reached
 
         if a.advance == "goal_rate":
@@ -381,7 +390,7 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
             learner.save(out / f"phase{ph.phase}.npz")
-            (out / "progress.json").write_text(json.dumps(progress, indent=1))
+            _write_progress(out, progress)
             if partial.is_file():
                 partial.unlink()
     return progress

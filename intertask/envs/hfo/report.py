@@ -70,6 +70,10 @@ def phase_in_progress(progress: dict) -> dict | None:
             "last_goal_rate": evals[-1]["goal_rate"] if evals else None, "evaluations": evals}
 
 
+def _rate(v):
+    return "-" if v is None else f"{v:.2f}"
+
+
 def _k(v):
     return "-" if v is None else f"{v / 1000:,.0f}"
 
@@ -88,7 +92,7 @@ def report_text(runs: dict[str, dict]) -> str:
         cur = phase_in_progress(prog)
         if cur is not None:
             lines.append(f"  phase {cur['phase']} in progress (its last checkpoint): {cur['phase_steps']:,} steps, {cur['phase_updates']:,} updates"
-                         f" in {cur['wall_s']:.0f} s; greedy goal rate best {cur['best_goal_rate']}, last {cur['last_goal_rate']}")
+                         f" in {cur['wall_s']:.0f} s; greedy goal rate best {_rate(cur['best_goal_rate'])}, last {_rate(cur['last_goal_rate'])}")
         if name in PAPER_TABLE3:
             full, partial = PAPER_TABLE3[name]
             lines.append(f"  the paper's Table 3: full observation {full:,}, partial {partial:,}")
