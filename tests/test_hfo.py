@@ -500,6 +500,56 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
     assert "current" not in json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
 
 
+def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own(tmp_path, monkeypatch):
+    """The partial learner file carries the trainer's state: progress.json lagging behind it changes nothing."""
+    from intertask.envs.hfo import curriculum
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 900\ncheckpoint_every = 300\n'
+                    '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
+                    '[[phase]]\nphase = 1\nthreshold = 1.0\n'
+                    '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
+    s = load_curriculum(spec)
+    whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
+
+    class Killed(Exception):
+        pass
+
+    real = curriculum._write_progress
+
+    def killed_before_the_progress_file(out, progress):
+        if "current" in progress:
+            raise Killed  # the partial learner file is written; progress.json is not
+        real(out, progress)
+
+    monkeypatch.setattr(curriculum, "_write_progress", killed_before_the_progress_file)
+    with pytest.raises(Killed):
+        run_curriculum(s, 0, tmp_path / "cut", log=lambda m: None)
+    monkeypatch.setattr(curriculum, "_write_progress", real)
+    assert (tmp_path / "cut/A/phase1.partial.npz").is_file() and not (tmp_path / "cut/A/progress.json").exists()
+    lines = []
+    resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
+    assert any(m.startswith("A: resuming phase 1 at ") for m in lines)
+    strip = lambda ph: {k: v for k, v in ph.items() if k != "wall_s"}  # noqa: E731
+    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]
+
+    def killed_after_the_progress_file(out, progress):
+        real(out, progress)
+        if "current" in progress:
+            raise Killed
+
+    monkeypatch.setattr(curriculum, "_write_progress", killed_after_the_progress_file)
+    with pytest.raises(Killed):
+        run_curriculum(s, 0, tmp_path / "old", log=lambda m: None)
+    monkeypatch.setattr(curriculum, "_write_progress", real)
+    partial = tmp_path / "old/A/phase1.partial.npz"
+    PDDPG.from_file(partial).save(partial)  # a checkpoint of an earlier version: its trainer state only in progress.json
+    assert PDDPG.from_file(partial).saved_extra is None
+    resumed = run_curriculum(s, 0, tmp_path / "old", log=lambda m: None)
+    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]
+
+
 def _without_wall(d):
     if isinstance(d, dict):
         return {k: _without_wall(v) for k, v in d.items() if k != "wall_s"}

@@ -221,6 +221,7 @@ class PDDPG:
         self.n_steps = 0  # agent actions taken while exploring (seed 004's "iterations")
         self.n_updates = 0  # minibatch updates (dqn-hfo's "iterations")
         self.update_credit = 0.0  # fractional updates owed (update_ratio x steps)
+        self.saved_extra = None  # what save(extra=...) stored, for a learner read back by from_file
 
     # ---- acting ------------------------------------------------------------------------
     @property
@@ -302,8 +303,12 @@ class PDDPG:
     def _nets(self):
         return {"actor": self.actor, "critic": self.critic, "actor_target": self.actor_target, "critic_target": self.critic_target}
 
-    def save(self, path, replay: bool = True) -> Path:
-        """Write one .npz: weights, targets, Adam state, counters, the RNG and (by default) the replay memory."""
+    def save(self, path, replay: bool = True, extra: dict | None = None) -> Path:
+        """Write one .npz: weights, targets, Adam state, counters, the RNG and (by default) the replay memory.
+
+        ``extra`` (JSON) is stored beside them and comes back as ``saved_extra`` from :meth:`from_file`:
+        a trainer's state written in the same file can never disagree with the learner's.
+        """
         path = Path(path)
         arrays = {}
         for name, net in self._nets().items():
@@ -319,7 +324,7 @@ class PDDPG:
         meta = {
             "format": FORMAT, "family": self.family, "n_features": self.n_features, "seed": self.seed, "config": self.config.to_dict(),
             "task_options": self.task_options, "n_steps": self.n_steps, "n_updates": self.n_updates, "update_credit": self.update_credit,
-            "rng": self.rng.bit_generator.state, "torch_rng": None, "has_replay": bool(replay),
+            "rng": self.rng.bit_generator.state, "torch_rng": None, "has_replay": bool(replay), "extra": extra,
         }
         arrays["torch_rng"] = self.torch.get_rng_state().numpy()
         arrays["meta"] = np.array(json.dumps(meta))
@@ -358,6 +363,7 @@ class PDDPG:
         self.n_steps, self.n_updates, self.update_credit = meta["n_steps"], meta["n_updates"], meta["update_credit"]
         self.rng.bit_generator.state = meta["rng"]
         torch.set_rng_state(torch.as_tensor(arrays["torch_rng"]))
+        self.saved_extra = meta.get("extra")
         return self
 
 

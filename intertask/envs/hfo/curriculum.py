@@ -31,10 +31,10 @@ A phase ends (:class:`PhaseTrainer`):
 Both counts are logged at every evaluation.  The learner is saved after every
 phase (``phase<k>.npz``, replay included) and ``progress.json`` records the
 phases done; a phase in progress is saved every ``checkpoint_every``
-iterations (100,000; at the first evaluation after, as ``phase<k>.partial.npz``
-and the trainer's counters, evaluations and world generators under
-``"current"`` in ``progress.json``), so a killed run resumes from its last
-checkpoint.  The resumed phase draws the same numbers as an unbroken one
+iterations (100,000; at the first evaluation after, as ``phase<k>.partial.npz``,
+which also holds the trainer's counters, evaluations and world generators;
+a copy of those goes under ``"current"`` in ``progress.json`` for reports),
+so a killed run resumes from its last checkpoint.  The resumed phase draws the same numbers as an unbroken one
 would, except where the replay memory had wrapped: it is reloaded oldest
 first, so its sampled indices name other transitions.
 
@@ -339,18 +339,21 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             continue
         task = phase_task(spec, ph, seed * 100 + ph.phase)
         partial = out / f"phase{ph.phase}.partial.npz" if out is not None else None
-        resume = current is not None and current.get("phase_index") == i and partial is not None and partial.is_file()
-        if resume:
-            learner = PDDPG.from_file(partial, n_features=task.n_features)
-        elif learner is None:
+        resume = None  # the checkpoint to go on from: the trainer's state saved in the partial file itself
+        if partial is not None and partial.is_file():
+            saved = PDDPG.from_file(partial, n_features=task.n_features)
+            extra = saved.saved_extra or (current if current is not None and "trainer" in current else None)  # older files
+            if extra is not None and extra.get("phase_index") == i:
+                learner, resume = saved, extra
+        if resume is None and learner is None:
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
-        elif learner.n_features != task.n_features:
+        elif resume is None and learner.n_features != task.n_features:
             raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
         tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
         wall0 = 0.0
         if resume:
-            tr.restore(current["trainer"])
-            wall0 = current["wall_s"]
+            tr.restore(resume["trainer"])
+            wall0 = resume["wall_s"]
             log(f"{a.name}: resuming phase {ph.phase} at {tr.steps:,} steps")
         current = None
         last = i == len(spec.phases) - 1
@@ -365,9 +368,9 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             reached = a.advance == "goal_rate" and row["goal_rate"] >= target
             if partial is not None and spec.checkpoint_every > 0 and tr.time >= next_checkpoint[0] and not reached:
                 next_checkpoint[0] = tr.time + spec.checkpoint_every
-                tr.learner.save(partial)  # weights, Adam, replay, counters and RNGs; then the trainer's state
-                _write_progress(out, {**progress, "current": {
-                    "phase_index": i, "phase": ph.phase, "wall_s": round(time.perf_counter() - t0, 1), "trainer": tr.state()}})
+                state = {"phase_index": i, "phase": ph.phase, "wall_s": round(time.perf_counter() - t0, 1), "trainer": tr.state()}
+                tr.learner.save(partial, extra=state)  # one file: a kill can never pair this learner with another trainer state
+                _write_progress(out, {**progress, "current": state})  # for the report
             return reached
 
         if a.advance == "goal_rate":
