@@ -291,8 +291,10 @@ def test_each_inner_loop_fits_the_rules_targets_and_the_hint_patterns(monkeypatc
     real = nfq_module.irprop_minus
 
     def spy(net, x, y, epochs):
-        fits.append((net, x.copy(), y.copy()))
-        return real(net, x, y, epochs)
+        fits.append((net, x.copy(), y.copy(), [w.copy() for w in net.weights]))  # the net as handed to RPROP
+        out = real(net, x, y, epochs)
+        fits[-1] += ([w.copy() for w in net.weights],)  # ... and as RPROP left it
+        return out
 
     monkeypatch.setattr(nfq_module, "irprop_minus", spy)
     task = RotateTask(seed=2)
@@ -304,8 +306,8 @@ def test_each_inner_loop_fits_the_rules_targets_and_the_hint_patterns(monkeypatc
         batch = L.experience
         states = np.concatenate([ep.states[:-1] for ep in batch])
         n_tuples, n_hints = len(states), len(hints) * nfq_module.HINT_COPIES * len(task.action_values)  # 100 per action
-        assert len(fits) == 2 and all(len(y) == n_tuples + n_hints for _, _, y in fits)
-        _, x, y = fits[1]
+        assert len(fits) == 2 and all(len(f[2]) == n_tuples + n_hints for f in fits)
+        _, x, y = fits[1][:3]
         assert np.all(y[n_tuples:] == 0.0)  # hint-to-goal patterns: target 0
         assert np.allclose(x[n_tuples:], L._scale(L._inputs(np.repeat(hints, nfq_module.HINT_COPIES, axis=0))))
         # rebuild the first loop's targets from a fresh learner of the same seed, and check the scaling of y
@@ -320,3 +322,8 @@ def test_each_inner_loop_fits_the_rules_targets_and_the_hint_patterns(monkeypatc
     L.iterate(task.gather)
     y = fits[0][2]
     assert y[: len(y) - len(hints) * nfq_module.HINT_COPIES * len(task.action_values)].min() == 0.0  # Q-min: a 0 among the targets
+    for reinit in (False, True):  # each inner loop goes on from the last fit, or (reinit) from new random weights
+        fits.clear()
+        NFQ.build(task, seed=2, inner_loops=2, epochs=3, reinit=reinit).iterate(task.gather)
+        went_on = all(np.array_equal(a, b) for a, b in zip(fits[0][4], fits[1][3]))
+        assert went_on == (not reinit)
