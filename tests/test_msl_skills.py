@@ -260,6 +260,17 @@ def test_a_skill_spec_runs_a_trial_through_the_harness(skill):
     raw = dict(load_spec(f"experiments/seed003_skills_{skill}.toml").raw)
     raw["learner"] = {**raw["learner"], "inner_loops": 1, "epochs": 5}  # the spec's pipeline, cut to seconds
     spec = validate(raw, quick=True)
+    from intertask.envs.registry import get_task
+    from intertask.experiments.metrics import moving_average
+    from intertask.learners.registry import get_learner
+
     row = run_trial(spec, spec.conditions[0], 0)
     assert row["target_episodes"] == 2 and row["target_sim_hours"] == 2.0 and len(row["curve"]) > 0
     assert row["reached"] == {str(spec.thresholds[0]): False}  # 2 iterations cannot fill the 3-iteration window
+    # the same two NFQ iterations played directly: the harness's curve is their moving average
+    fam, seed = get_task(spec.task), row["seed"]
+    task = fam.build(spec.target, spec.task_options, seed)
+    tr = fam.trainer(task, get_learner(spec.learner_family).new(task, seed=seed, **spec.learner_options), seed + 1, "batch")
+    tr.run(time=2)
+    ma = moving_average(tr.log.scores, spec.window)
+    assert row["curve"][-1] == [2.0, pytest.approx(ma[-1], abs=5e-5)] and row["final_moving_average_s"] == pytest.approx(ma[-1], abs=5e-5)
