@@ -308,6 +308,37 @@ def test_the_spec_of_seed_002_validates_with_its_rows():
     assert spec.trials == 100 and spec.max_target_hours == 100 and load_spec("experiments/seed002_sjs_neat.toml", quick=True).trials == 10
 
 
+def test_the_harness_finds_the_first_generation_at_a_threshold_as_a_direct_run_does():
+    """A scratch SJS trial: its target time is the first generation whose champion reaches the threshold."""
+    from intertask.envs.registry import get_task
+    from intertask.experiments.spec import validate
+    from intertask.experiments.trial import run_trial
+    from intertask.learners.registry import get_learner
+
+    raw = {
+        "name": "neat-sjs-threshold", "source": {"task": "sjs", "job_types": 2}, "target": {"task": "sjs", "job_types": 4},
+        "learner": {"family": "neat", "pop_size": 10}, "transfer": {"mapping": "full"},
+        "protocol": {"source_episodes": [0], "thresholds": [-6000.0], "window": 1, "max_target_hours": 6.0, "chunk_hours": 1.0, "trials": 1},
+    }
+    spec = validate(raw)
+    seed = spec.conditions[0].seed(spec.base_seed, 0)
+    fam, family = get_task(spec.task), get_learner(spec.learner_family)
+    task = fam.build(spec.target, spec.task_options, seed)
+    tr = fam.trainer(task, family.new(task, seed=seed, **spec.learner_options), seed + 1, family.kind)
+    for _ in range(6):
+        tr.run(time=1.0)
+    scores = tr.log.scores
+    early, late = max(scores[:2]), max(scores[2:])
+    assert late > early  # the champions improve within six generations
+    threshold = round((early + late) / 2, 1)
+    first = next(g for g, x in enumerate(scores) if x >= threshold) + 1  # generations are this task's hours
+    assert first >= 3
+    raw["protocol"] = {**raw["protocol"], "thresholds": [threshold, late + 1000.0]}
+    row = run_trial(validate(raw), validate(raw).conditions[0], 0)
+    assert row["target_hours"][str(threshold)] == float(first) and row["reached"][str(threshold)]
+    assert not row["reached"][str(late + 1000.0)] and row["target_hours"][str(late + 1000.0)] == 6.0  # the cap
+
+
 def test_one_trial_through_the_harness():
     from intertask.experiments.spec import validate
     from intertask.experiments.trial import run_trial
