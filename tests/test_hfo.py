@@ -546,7 +546,9 @@ def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own
     partial = tmp_path / "old/A/phase1.partial.npz"
     PDDPG.from_file(partial).save(partial)  # a checkpoint of an earlier version: its trainer state only in progress.json
     assert PDDPG.from_file(partial).saved_extra is None
-    resumed = run_curriculum(s, 0, tmp_path / "old", log=lambda m: None)
+    lines = []
+    resumed = run_curriculum(s, 0, tmp_path / "old", log=lines.append)
+    assert any(m.startswith("A: resuming phase 1 at ") for m in lines)  # from the checkpoint, not afresh
     assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]
 
 

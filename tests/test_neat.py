@@ -332,7 +332,7 @@ def test_the_harness_finds_the_first_generation_at_a_threshold_as_a_direct_run_d
     assert late > early  # the champions improve within six generations
     threshold = round((early + late) / 2, 1)
     first = next(g for g, x in enumerate(scores) if x >= threshold) + 1  # generations are this task's hours
-    assert first >= 3
+    assert 3 <= first < len(scores) and scores[first - 1] < max(scores)  # neither the last generation nor the best
     raw["protocol"] = {**raw["protocol"], "thresholds": [threshold, late + 1000.0]}
     row = run_trial(validate(raw), validate(raw).conditions[0], 0)
     assert row["target_hours"][str(threshold)] == float(first) and row["reached"][str(threshold)]

@@ -367,6 +367,18 @@ class PDDPG:
         return self
 
 
+def saved_extra(path) -> dict | None:
+    """The ``extra`` a learner file was saved with (None if none), read without loading its arrays."""
+    import zipfile
+
+    try:
+        with np.load(path, allow_pickle=False) as f:  # lazy: only the metadata entry is read
+            meta = json.loads(str(f["meta"][()]))
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path} is not a readable P-DDPG learner file ({type(exc).__name__}: {exc})") from None
+    return meta.get("extra") if isinstance(meta, dict) else None
+
+
 # ---- the learner registry's entry points ----------------------------------------------------
 def build(task, seed: int = 0, **options) -> PDDPG:
     """A fresh P-DDPG learner for a task with ``n_features``; options are :class:`PDDPGConfig` fields."""

@@ -321,7 +321,7 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
 
 
 def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None, log) -> dict:
-    from intertask.learners.pddpg import PDDPG, PDDPGConfig
+    from intertask.learners.pddpg import PDDPG, PDDPGConfig, saved_extra
 
     progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed, "phases": []}
     learner = None
@@ -341,10 +341,9 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
         partial = out / f"phase{ph.phase}.partial.npz" if out is not None else None
         resume = None  # the checkpoint to go on from: the trainer's state saved in the partial file itself
         if partial is not None and partial.is_file():
-            saved = PDDPG.from_file(partial, n_features=task.n_features)
-            extra = saved.saved_extra or (current if current is not None and "trainer" in current else None)  # older files
+            extra = saved_extra(partial) or (current if current is not None and "trainer" in current else None)  # older files
             if extra is not None and extra.get("phase_index") == i:
-                learner, resume = saved, extra
+                learner, resume = PDDPG.from_file(partial, n_features=task.n_features), extra
         if resume is None and learner is None:
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif resume is None and learner.n_features != task.n_features:
