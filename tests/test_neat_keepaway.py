@@ -148,8 +148,10 @@ def test_ripper_learns_the_keeper_slots():
     s = record_transitions(src, 200, seed=1)
     t = record_transitions(tgt, 30, seed=2)
     lm = learn_mapping(src, tgt, object_layout(src), object_layout(tgt), s, t, classifier="ripper", seed=1)
-    assert lm.classifier == "ripper" and lm.objects["K2"] in ("K2", "K3")
-    assert 0.5 <= lm.training_accuracy["keeper"] <= 1.0
+    assert lm.classifier == "ripper"
+    # seed 002 Table 4's learned keeper correspondence: K3 -> K2, K4 -> K3 (K2 -> K2), from C_Keeper's votes
+    assert (lm.objects["K2"], lm.objects["K3"], lm.objects["K4"]) == ("K2", "K2", "K3")
+    assert lm.training_accuracy["keeper"] > 0.85  # keeper slots separate well (takers, under random play, do not)
 
 
 def test_a_learned_mapping_with_fewer_tuples_than_classes_is_refused():
