@@ -546,6 +546,11 @@ def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own
     partial = tmp_path / "old/A/phase1.partial.npz"
     PDDPG.from_file(partial).save(partial)  # a checkpoint of an earlier version: its trainer state only in progress.json
     assert PDDPG.from_file(partial).saved_extra is None
+    (tmp_path / "junk.npz").write_bytes(b"PK\x03\x04" + b"\x00" * 50)
+    from intertask.learners.pddpg import saved_extra
+
+    with pytest.raises(ValueError, match="junk.npz is not a readable P-DDPG learner file"):
+        saved_extra(tmp_path / "junk.npz")
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "old", log=lines.append)
     assert any(m.startswith("A: resuming phase 1 at ") for m in lines)  # from the checkpoint, not afresh
