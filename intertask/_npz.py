@@ -19,8 +19,9 @@ import numpy as np
 _ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")  # a zip archive's first bytes (an empty archive: the second)
 
 
-def read_npz(path, what: str) -> dict[str, np.ndarray]:
-    """Every array of the archive at ``path``; ``what`` names the kind of file in messages ("learner file").
+def read_npz(path, what: str, keys=None) -> dict[str, np.ndarray]:
+    """Every array of the archive at ``path`` (only those named in ``keys``, when given: the others are
+    never read); ``what`` names the kind of file in messages ("learner file").
 
     Raises FileNotFoundError when there is no such file, and ValueError when it is a directory, not an
     npz archive, truncated or damaged, or holds an object (pickled) array -- which is refused, never loaded.
@@ -39,7 +40,7 @@ def read_npz(path, what: str) -> dict[str, np.ndarray]:
         raise ValueError(f"{path} is not an intertask {what} (not an .npz archive)")
     try:
         with np.load(path, allow_pickle=False) as f:
-            return {k: f[k] for k in f.files}
+            return {k: f[k] for k in f.files if keys is None or k in keys}
     except ValueError as exc:
         if "pickle" in str(exc) or "Object arrays" in str(exc):
             raise ValueError(f"{path} holds a pickled (object) array; an intertask {what} holds plain arrays, so it is refused") from None

@@ -461,20 +461,27 @@ def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, c
     assert "holds no agent's progress.json" in capsys.readouterr().err
 
 
-def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path):
-    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+class Killed(Exception):
+    """A kill of a curriculum run at a chosen point."""
+
+
+def _checkpointing_curriculum(tmp_path, phases):
+    """A tiny curriculum of ``phases`` (none advances: threshold 1.0) that checkpoints every 300 iterations."""
+    from intertask.envs.hfo.curriculum import load_curriculum
 
     spec = tmp_path / "c.toml"
     spec.write_text('[curriculum]\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 900\ncheckpoint_every = 300\n'
                     '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
-                    '[[phase]]\nphase = 1\nthreshold = 1.0\n[[phase]]\nphase = 2\nthreshold = 1.0\n'
-                    '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
-    s = load_curriculum(spec)
+                    + "".join(f"[[phase]]\nphase = {k}\nthreshold = 1.0\n" for k in phases)
+                    + '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
+    return load_curriculum(spec)
+
+
+def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path):
+    from intertask.envs.hfo.curriculum import run_curriculum
+
+    s = _checkpointing_curriculum(tmp_path, [1, 2])
     whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
-
-    class Killed(Exception):
-        pass
-
     seen = []
 
     def kill_in_phase_2(m):
@@ -494,8 +501,7 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
     assert any(m.startswith("A: resuming phase 2 at ") for m in lines)
-    strip = lambda ph: {k: v for k, v in ph.items() if k != "wall_s"}  # noqa: E731
-    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]  # the replay never wrapped: identical
+    assert _without_wall(resumed["phases"]) == _without_wall(whole["phases"])  # the replay never wrapped: identical
     assert not (tmp_path / "cut" / "A" / "phase2.partial.npz").exists()
     assert "current" not in json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
 
@@ -503,19 +509,10 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
 def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own(tmp_path, monkeypatch):
     """The partial learner file carries the trainer's state: progress.json lagging behind it changes nothing."""
     from intertask.envs.hfo import curriculum
-    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+    from intertask.envs.hfo.curriculum import run_curriculum
 
-    spec = tmp_path / "c.toml"
-    spec.write_text('[curriculum]\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 900\ncheckpoint_every = 300\n'
-                    '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
-                    '[[phase]]\nphase = 1\nthreshold = 1.0\n'
-                    '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
-    s = load_curriculum(spec)
+    s = _checkpointing_curriculum(tmp_path, [1])
     whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
-
-    class Killed(Exception):
-        pass
-
     real = curriculum._write_progress
 
     def killed_before_the_progress_file(out, progress):
@@ -531,8 +528,7 @@ def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
     assert any(m.startswith("A: resuming phase 1 at ") for m in lines)
-    strip = lambda ph: {k: v for k, v in ph.items() if k != "wall_s"}  # noqa: E731
-    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]
+    assert _without_wall(resumed["phases"]) == _without_wall(whole["phases"])
 
     def killed_after_the_progress_file(out, progress):
         real(out, progress)
@@ -549,12 +545,12 @@ def test_a_run_killed_between_its_checkpoint_files_resumes_from_the_learners_own
     (tmp_path / "junk.npz").write_bytes(b"PK\x03\x04" + b"\x00" * 50)
     from intertask.learners.pddpg import saved_extra
 
-    with pytest.raises(ValueError, match="junk.npz is not a readable P-DDPG learner file"):
+    with pytest.raises(ValueError, match="junk.npz is truncated or damaged"):  # read_npz's line, as for every npz
         saved_extra(tmp_path / "junk.npz")
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "old", log=lines.append)
     assert any(m.startswith("A: resuming phase 1 at ") for m in lines)  # from the checkpoint, not afresh
-    assert [strip(p) for p in resumed["phases"]] == [strip(p) for p in whole["phases"]]
+    assert _without_wall(resumed["phases"]) == _without_wall(whole["phases"])
 
 
 def _without_wall(d):

@@ -369,14 +369,7 @@ class PDDPG:
 
 def saved_extra(path) -> dict | None:
     """The ``extra`` a learner file was saved with (None if none), read without loading its arrays."""
-    import zipfile
-
-    try:
-        with np.load(path, allow_pickle=False) as f:  # lazy: only the metadata entry is read
-            meta = json.loads(str(f["meta"][()]))
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
-        raise ValueError(f"{path} is not a readable P-DDPG learner file ({type(exc).__name__}: {exc})") from None
-    return meta.get("extra") if isinstance(meta, dict) else None
+    return json_entry(read_npz(path, "P-DDPG learner file", keys=("meta",)), "meta", path, "P-DDPG learner file").get("extra")
 
 
 # ---- the learner registry's entry points ----------------------------------------------------
