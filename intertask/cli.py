@@ -134,13 +134,17 @@ def _cmd_run(args):
     out = Path(args.out) if args.out else Path("runs") / spec.name
     if args.quick:
         print(f"[QUICK run: {spec.trials} trials per row, not the paper's protocol] -> {out}", file=sys.stderr)
-    info = run_experiment(spec, out, workers=args.workers or None, backend=args.backend, address=args.address, progress=not args.json)
+    if args.reuse is not None and Path(args.reuse).resolve() == out.resolve():
+        raise CliError(f"--reuse {args.reuse} is the experiment directory itself")
+    info = run_experiment(spec, out, workers=args.workers or None, backend=args.backend, address=args.address,
+                          progress=not args.json, reuse=args.reuse)
     text = make_report(out)
     if args.json:
-        print(json.dumps({"experiment": spec.name, "quick": spec.quick, "out": str(out), "ran_trials": info["ran"], "wall_s": round(info["wall_s"], 1), "table": table_rows(out)}))
+        print(json.dumps({"experiment": spec.name, "quick": spec.quick, "out": str(out), "ran_trials": info["ran"], "reused_trials": info["reused"], "wall_s": round(info["wall_s"], 1), "table": table_rows(out)}))
     else:
         print(text)
-        print(f"ran {info['ran']} of {info['total']} trials in {info['wall_s']:.0f} s; wrote {out}/report.md, results.csv, times.png, curves.png")
+        reused = f" (and reused {info['reused']} from {args.reuse})" if info["reused"] else ""
+        print(f"ran {info['ran']} of {info['total']} trials in {info['wall_s']:.0f} s{reused}; wrote {out}/report.md, results.csv, times.png, curves.png")
     return 0
 
 
@@ -194,6 +198,10 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--workers", type=_non_negative_int("--workers"), default=0, help="processes (default 0 = all cores)")
     rn.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool (default) or a Ray cluster")
     rn.add_argument("--address", default=None, help="Ray cluster address (with --backend ray; default: start a local Ray)")
+    rn.add_argument("--reuse", default=None, metavar="DIR",
+                    help="copy in the finished trials of another experiment directory that ran the same trials "
+                         "(same protocol, seeds and conditions; its thresholds include this spec's), e.g. seed 002's "
+                         "scratch and rho_H rows from runs/seed001-table2-neat")
     rn.add_argument("--json", action="store_true", help="print one JSON object")
     rn.set_defaults(func=_cmd_run)
 

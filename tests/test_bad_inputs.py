@@ -478,6 +478,8 @@ RUN_CASES = [
     ("a binary spec", lambda t: [_spec_file(t, b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "bin.toml")], r"bin\.toml is not a UTF-8 text file"),
     ("a UTF-16 spec", lambda t: [_spec_file(t, TINY_SPEC.encode("utf-16"), "u16.toml")], r"u16\.toml is not a UTF-8 text file"),
     ("--address without --backend ray", lambda t: [_spec_file(t), "--address", "ray://example:10001"], r"--address .* needs --backend ray"),
+    ("--reuse of a directory without results", lambda t: [_spec_file(t), "--reuse", t / "nowhere"], r"--reuse .*nowhere: no results there"),
+    ("--reuse of the directory itself", lambda t: [_spec_file(t), "--out", t / "exp", "--reuse", t / "exp"], r"--reuse .* is the experiment directory itself"),
 ]
 
 

@@ -270,3 +270,41 @@ def test_the_ray_backend_runs_the_same_trials_in_a_local_ray_instance(tmp_path):
 def _rows_without_wall_time(out_dir):
     with ResultsStore(out_dir) as store:
         return {(r["condition"], r["trial"]): {k: v for k, v in r.items() if k != "wall_s"} for r in store.rows()}
+
+
+def test_reuse_copies_exactly_the_rows_a_run_of_the_spec_computes(tmp_path):
+    from intertask.experiments.reuse import ReuseError
+
+    # A trains on to its cap (9.0 s is out of reach); B stops at 3.0 s and adds a condition A lacks.
+    a = load_spec(tiny(tmp_path, TINY.replace("thresholds = [3.5]", "thresholds = [3.0, 9.0]")), quick=True)  # QUICK: one trial per row
+    run_experiment(a, tmp_path / "a", workers=1, progress=False)
+    b_text = TINY.replace('name = "tiny"', 'name = "tiny-b"').replace("thresholds = [3.5]", "thresholds = [3.0]")
+    b_text = b_text.replace("source_episodes = [0, 5]", "source_episodes = [0, 5, 8]")
+    b = load_spec(tiny(tmp_path, b_text), quick=True)
+    info = run_experiment(b, tmp_path / "b", workers=1, progress=False, reuse=tmp_path / "a")
+    assert info["reused"] == 2 and info["ran"] == 1  # scratch and 5 from A; 8 run here
+    run_experiment(b, tmp_path / "fresh", workers=1, progress=False)
+    reused, fresh = _rows(tmp_path / "b" / "results.sqlite"), _rows(tmp_path / "fresh" / "results.sqlite")
+    assert reused.keys() == fresh.keys()
+    stopped_earlier = 0
+    for key, row in fresh.items():
+        for f in ("seed", "source_hours", "target_hours", "reached", "total_hours", "spec_hash", "label"):
+            assert reused[key][f] == row[f], (key, f)
+        if key[0] != "transfer-8":
+            assert reused[key]["reused_from"]["experiment"] == "tiny-quick"
+            stopped_earlier += reused[key]["target_sim_hours"] > row["target_sim_hours"]
+        else:
+            assert "reused_from" not in reused[key]
+    assert any(row["reached"]["3.0"] for row in fresh.values())
+    assert stopped_earlier >= 1  # some trial of A trained past B's threshold, and B still got B's own numbers
+    assert "| 0 (scratch) |" in make_report(tmp_path / "b")
+
+    # trials of another protocol, or without this spec's thresholds, are refused by name
+    other_window = load_spec(tiny(tmp_path, b_text.replace("window = 20", "window = 10")), quick=True)
+    with pytest.raises(ReuseError, match=r"differ in protocol\.window \(10 here, 20 there\)"):
+        run_experiment(other_window, tmp_path / "c", workers=1, progress=False, reuse=tmp_path / "a")
+    other_threshold = load_spec(tiny(tmp_path, b_text.replace("thresholds = [3.0]", "thresholds = [3.5]")), quick=True)
+    with pytest.raises(ReuseError, match=r"lack 3\.5 of this spec"):
+        run_experiment(other_threshold, tmp_path / "d", workers=1, progress=False, reuse=tmp_path / "a")
+    with pytest.raises(ReuseError, match="no results there"):
+        run_experiment(b, tmp_path / "e", workers=1, progress=False, reuse=tmp_path / "nowhere")

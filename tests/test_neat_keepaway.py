@@ -233,3 +233,18 @@ def test_neat_keepers_hold_the_ball_longer_after_a_few_generations():
     tr.run(episodes=8)
     first, late = tr.log.mean_fitness[0], float(np.mean(tr.log.mean_fitness[4:]))
     assert late > first + 1.0, (first, tr.log.mean_fitness)  # fresh networks hold about 5.5 s; bred ones above 7 s
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_seed002_scratch_and_rho_h_rows_are_seed001_table2s_trials(quick):
+    # `intertask run experiments/seed002_keepaway_neat.toml --reuse runs/seed001-table2-neat` rests on this:
+    # the two specs agree in every field a trial reads, and seed 002's thresholds are among seed 001's.
+    from intertask.experiments.reuse import trial_inputs
+    from intertask.experiments.spec import load_spec
+
+    a = load_spec("experiments/seed001_table2_neat.toml", quick=quick)
+    b = load_spec("experiments/seed002_keepaway_neat.toml", quick=quick)
+    assert trial_inputs(a) == trial_inputs(b)
+    assert set(b.thresholds) <= set(a.thresholds)
+    shared = {c.key for c in a.conditions} & {c.key for c in b.conditions}
+    assert shared == {"scratch", "transfer-5", "transfer-10"}

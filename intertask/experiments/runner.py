@@ -17,6 +17,7 @@ import time
 from contextlib import closing
 
 from intertask._pool import cap_workers, imap
+from intertask.experiments.reuse import reusable_rows
 from intertask.experiments.spec import ExperimentSpec
 from intertask.experiments.store import ResultsStore
 from intertask.experiments.trial import run_trial
@@ -85,8 +86,14 @@ def _fmt(s: float) -> str:
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
 
 
-def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, backend: str = "local", address: str | None = None, progress: bool = True) -> dict:
-    """Run every (condition, trial) not yet in ``out_dir``'s store; returns counts and wall time."""
+def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, backend: str = "local", address: str | None = None,
+                   progress: bool = True, reuse=None) -> dict:
+    """Run every (condition, trial) not yet in ``out_dir``'s store; returns counts and wall time.
+
+    ``reuse``: another experiment directory whose finished trials are this
+    spec's own (:mod:`intertask.experiments.reuse`); they are copied in
+    instead of run again.
+    """
     if backend not in ("local", "ray"):
         raise ValueError(f"unknown backend {backend!r}; choose local or ray")
     if address is not None and backend != "ray":
@@ -96,10 +103,18 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
             import ray  # noqa: F401
         except ImportError:
             raise ValueError("--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'") from None
+    # another run's trials are checked before this directory is touched: a refused --reuse binds nothing
+    offered = reusable_rows(spec, reuse, {(c.key, t) for t in range(spec.trials) for c in spec.conditions}) if reuse is not None else []
     store = ResultsStore(out_dir)
     try:
         store.bind(spec.hash(), spec.to_json())
         done = store.done()
+        reused = 0
+        for row in offered:
+            if (row["condition"], row["trial"]) not in done:
+                store.add(row)
+                done.add((row["condition"], row["trial"]))
+                reused += 1
         # Trial-major: a run stopped early has about as many trials of every condition, so its
         # partial table compares the rows (each trial is seeded by itself: the order changes no result).
         jobs = [(c, t) for t in range(spec.trials) for c in spec.conditions if (c.key, t) not in done]
@@ -118,6 +133,6 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
                 for row in results:
                     store.add(row)
                     bar.step()
-        return {"ran": len(jobs), "total": total, "wall_s": time.perf_counter() - t0}
+        return {"ran": len(jobs), "reused": reused, "total": total, "wall_s": time.perf_counter() - t0}
     finally:
         store.close()
