@@ -4,7 +4,15 @@ The experiment report (``intertask report``) gives Welch's t-test; seeds 001
 and 002 used Student's (equal variances).  This prints both, per row and
 threshold, with seed 001 Table 2's values where the thresholds match::
 
-    python benchmarks/neat_keepaway_tables.py RUN_DIR [--paper {001,none}] [--summary] [--png FIG.png]
+    python benchmarks/neat_keepaway_tables.py RUN_DIR [--paper {001,002,none}] [--summary] [--png FIG.png]
+
+``--paper 002`` is seed 002's layout (Taylor, Whiteson & Stone, AAMAS 2007):
+``--summary`` gives Figure 2 as a table (target hours at 7.0-8.5 s, every
+row) and Figure 3 (target and total at 8.5 s), then the paper's claims
+counted (at how many thresholds each transfer row beats scratch at 95 %,
+rho_L against rho_I); ``--png`` draws Figure 2 and Figure 3 side by side.
+Seed 002 prints its figures without values; the dashed lines are seed 001
+Table 2's scratch, rho5 and rho10 (the same authors, protocol and rows).
 
 It reads the run's ``results.sqlite`` (so it works on a run still in
 progress) or, failing that, its ``results.csv``.  ``--summary`` prints seed
@@ -43,7 +51,8 @@ def _p(a, b, equal_var):
     return float(stats.ttest_ind(a, b, equal_var=equal_var).pvalue)
 
 
-LABEL = {"scratch": "scratch", "transfer-5": "rho5", "transfer-10": "rho10"}
+LABEL = {"scratch": "scratch", "transfer-5": "rho5", "transfer-10": "rho10", "transfer-5-rho_i": "rho_I", "transfer-5-rho_l": "rho_L"}
+COLORS = {"scratch": "black", "transfer-5": "tab:blue", "transfer-10": "tab:orange", "transfer-5-rho_i": "tab:green", "transfer-5-rho_l": "tab:red"}
 PAPER_COL = {"scratch": (0, 0), "transfer-5": (1, 3), "transfer-10": (2, 4)}  # (target, total) in PAPER_001
 
 
@@ -136,7 +145,7 @@ def plot(data, order, path, paper: bool) -> None:
 
     ths = sorted(data)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
-    colors = {"scratch": "black", "transfer-5": "tab:blue", "transfer-10": "tab:orange"}
+    colors = COLORS
     for ax, i, title in ((axes[0], 0, "4v3 (target) hours"), (axes[1], 1, "3v2 + 4v3 (total) hours")):
         for c in order:
             m = [np.mean([v[i] for v in data[t][c]]) for t in ths]
@@ -160,20 +169,119 @@ def plot(data, order, path, paper: bool) -> None:
     plt.close(fig)
 
 
+def _vals(data, th, c, i):
+    return [v[i] for v in data[th][c]]
+
+
+def summary_002(data, order) -> None:
+    """Seed 002 Figure 2 (target hours per threshold) and Figure 3 (target and total at 8.5 s), then its claims."""
+    ths = sorted(data)
+    n = {c: len(data[ths[0]][c]) for c in order}
+    print("Figure 2: 4v3 (target) hours, mean ± SE, Student's p against scratch\n")
+    print("| row | " + " | ".join(f"{th:.1f} s" for th in ths) + " |")
+    print("| --- " * (len(ths) + 1) + "|")
+    for c in order:
+        cells = []
+        for th in ths:
+            x = _vals(data, th, c, 0)
+            cell = f"{np.mean(x):.1f} ± {_se(x):.1f}"
+            if c != "scratch":
+                cell += f" (p {_p(x, _vals(data, th, 'scratch', 0), True):.2f})"
+            unreached = sum(not v[2] for v in data[th][c])
+            if unreached:
+                cell += f", {unreached} unreached"
+            cells.append(cell)
+        print(f"| {LABEL.get(c, c)} ({n[c]}) | " + " | ".join(cells) + " |")
+    last = ths[-1]
+    print(f"\nFigure 3: hours to {last:.1f} s, mean ± SE, Student's p against scratch\n")
+    print("| row | target | total |")
+    print("| --- | --- | --- |")
+    for c in order:
+        cells = []
+        for i in (0, 1):
+            x = _vals(data, last, c, i)
+            cell = f"{np.mean(x):.1f} ± {_se(x):.1f}"
+            if c != "scratch":
+                cell += f" (p {_p(x, _vals(data, last, 'scratch', i), True):.2f})"
+            cells.append(cell)
+        print(f"| {LABEL.get(c, c)} | " + " | ".join(cells) + " |")
+    print(f"\nThresholds (of {len(ths)}) where a row is faster than scratch at 95 % (Student's t):\n")
+    print("| row | target time | total time |")
+    print("| --- | --- | --- |")
+    for c in order:
+        if c == "scratch":
+            continue
+        wins = []
+        for i in (0, 1):
+            hit = [th for th in ths if np.mean(_vals(data, th, c, i)) < np.mean(_vals(data, th, "scratch", i))
+                   and _p(_vals(data, th, c, i), _vals(data, th, "scratch", i), True) < 0.05]
+            wins.append(f"{len(hit)} ({', '.join(f'{t:g}' for t in hit) or 'none'})")
+        print(f"| {LABEL.get(c, c)} | {wins[0]} | {wins[1]} |")
+    if "transfer-5-rho_l" in order and "transfer-5-rho_i" in order:
+        print("\nrho_L against rho_I, means and Student's p (target; total): " + "; ".join(
+            f"{th:g} s {np.mean(_vals(data, th, 'transfer-5-rho_l', 0)):.0f} vs {np.mean(_vals(data, th, 'transfer-5-rho_i', 0)):.0f} h "
+            f"p {_p(_vals(data, th, 'transfer-5-rho_l', 0), _vals(data, th, 'transfer-5-rho_i', 0), True):.2f}, "
+            f"total p {_p(_vals(data, th, 'transfer-5-rho_l', 1), _vals(data, th, 'transfer-5-rho_i', 1), True):.2f}" for th in ths))
+
+
+def plot_002(data, order, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ths = sorted(data)
+    last = ths[-1]
+    fig, (ax2, ax3) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [3, 2]})
+    for c in order:
+        m = [np.mean(_vals(data, t, c, 0)) for t in ths]
+        e = [_se(_vals(data, t, c, 0)) for t in ths]
+        n = len(data[ths[0]][c])
+        ax2.errorbar(ths, m, yerr=[0 if math.isnan(x) else x for x in e], marker="o", capsize=3, color=COLORS.get(c), label=f"{LABEL.get(c, c)} (ours, {n} trials)")
+        col = PAPER_COL.get(c)
+        pts = [(t, PAPER_001[t][col[0]]) for t in ths if col and t in PAPER_001]
+        if pts:
+            ax2.plot(*zip(*pts), linestyle="--", marker="o", markerfacecolor="none", color=COLORS.get(c), label=f"{LABEL.get(c, c)} (seed 001 Table 2)")
+    ax2.set_title("Figure 2: 4v3 (target) hours to each threshold")
+    ax2.set_xlabel("threshold: average hold time (s)")
+    ax2.set_ylabel("simulated hours (mean ± SE; unreached = the cap)")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7)
+    x = np.arange(len(order))
+    for i, (name, off, hatch) in enumerate((("target", -0.2, None), ("total", 0.2, "//"))):
+        m = [np.mean(_vals(data, last, c, i)) for c in order]
+        e = [_se(_vals(data, last, c, i)) for c in order]
+        ax3.bar(x + off, m, 0.4, yerr=[0 if math.isnan(v) else v for v in e], capsize=3, color=[COLORS.get(c) for c in order],
+                alpha=0.85 if i == 0 else 0.45, hatch=hatch, label=name)
+    ax3.set_xticks(x, [LABEL.get(c, c) for c in order])
+    ax3.set_title(f"Figure 3: hours to {last:g} s (solid target, hatched total)")
+    ax3.grid(alpha=0.3, axis="y")
+    fig.suptitle("Seed 002: NEAT keepers, 3v2 -> 4v3 with rho_H (rho5, rho10), rho_I and rho_L")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", help="experiment directory with results.sqlite or results.csv")
-    ap.add_argument("--paper", choices=("001", "none"), default="001")
-    ap.add_argument("--summary", action="store_true", help="seed 001 Table 2 in one table")
+    ap.add_argument("--paper", choices=("001", "002", "none"), default="001",
+                    help="001: seed 001 Table 2's layout and values (default); 002: seed 002's Figures 2 and 3")
+    ap.add_argument("--summary", action="store_true", help="seed 001 Table 2 in one table (with --paper 002: Figures 2 and 3 and the claims)")
     ap.add_argument("--png", default=None, help="draw target and total hours against the threshold into this file")
     args = ap.parse_args(argv)
     data, order = load(args.run)
+    if args.paper == "002":  # Figure 2's legend order: scratch, rho_H after 5 and 10, then rho_I and rho_L
+        order = sorted(order, key=lambda c: list(LABEL).index(c) if c in LABEL else len(LABEL))
     if args.summary:
-        summary(data, order)
+        (summary_002 if args.paper == "002" else summary)(data, order)
     else:
-        per_threshold(data, order, args.paper == "001")
+        per_threshold(data, order, args.paper != "none")
     if args.png:
-        plot(data, order, args.png, args.paper == "001")
+        if args.paper == "002":
+            plot_002(data, order, args.png)
+        else:
+            plot(data, order, args.png, args.paper == "001")
     return 0
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -248,3 +249,30 @@ def test_seed002_scratch_and_rho_h_rows_are_seed001_table2s_trials(quick):
     assert set(b.thresholds) <= set(a.thresholds)
     shared = {c.key for c in a.conditions} & {c.key for c in b.conditions}
     assert shared == {"scratch", "transfer-5", "transfer-10"}
+
+
+def test_the_seed002_summary_counts_the_thresholds_where_a_row_beats_scratch(tmp_path, capsys):
+    import csv
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("nkt", Path(__file__).parent.parent / "benchmarks" / "neat_keepaway_tables.py")
+    nkt = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(nkt)
+    rng = np.random.default_rng(0)
+    with open(tmp_path / "results.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["condition", "trial", "threshold_s", "reached", "target_hours", "total_hours"])
+        for cond, scale, source in (("scratch", 1.0, 0.0), ("transfer-5", 0.3, 10.0), ("transfer-10", 0.3, 400.0),
+                                    ("transfer-5-rho_i", 1.0, 10.0), ("transfer-5-rho_l", 0.5, 10.0)):
+            for trial in range(10):
+                for th in (7.0, 7.5, 8.0, 8.5):
+                    target = scale * 40 * (th - 6.0) * (1 + 0.1 * rng.standard_normal())
+                    w.writerow([cond, trial, th, 1, target, target + source])
+    assert nkt.main([str(tmp_path), "--paper", "002", "--summary", "--png", str(tmp_path / "f.png")]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split(" | ")[0].strip("| "): line for line in out.splitlines() if line.startswith("| rho")}
+    assert "| 4 (7, 7.5, 8, 8.5) | 4 (7, 7.5, 8, 8.5) |" in rows["rho5"]  # faster in both
+    assert "| 4 (7, 7.5, 8, 8.5) | 0 (none) |" in rows["rho10"]  # its 400 source hours cost the total
+    assert "| 0 (none) | 0 (none) |" in rows["rho_I"]
+    assert out.index("| rho5 (10)") < out.index("| rho10 (10)") < out.index("| rho_I (10)")  # Figure 2's order
+    assert (tmp_path / "f.png").stat().st_size > 10_000
