@@ -1,5 +1,6 @@
 """The experiment harness: spec validation, metrics, statistics, the store, resume after a kill."""
 
+import csv
 import json
 import os
 import signal
@@ -291,13 +292,21 @@ def test_reuse_copies_exactly_the_rows_a_run_of_the_spec_computes(tmp_path):
         for f in ("seed", "source_hours", "target_hours", "reached", "total_hours", "spec_hash", "label"):
             assert reused[key][f] == row[f], (key, f)
         if key[0] != "transfer-8":
-            assert reused[key]["reused_from"]["experiment"] == "tiny-quick"
-            stopped_earlier += reused[key]["target_sim_hours"] > row["target_sim_hours"]
+            origin = reused[key]["reused_from"]
+            assert origin["experiment"] == "tiny-quick"
+            if all(row["reached"].values()):  # A trained on past B's stop: its curve is cut there, its run's own totals set aside
+                stopped_earlier += origin["as_run"]["target_sim_hours"] > row["target_sim_hours"]
+                assert reused[key]["target_sim_hours"] is None and reused[key]["curve"] == [p for p in row["curve"] if p[0] <= row["target_hours"]["3.0"]]
+            else:
+                assert reused[key]["curve"] == row["curve"] and reused[key]["target_sim_hours"] == row["target_sim_hours"]
         else:
             assert "reused_from" not in reused[key]
     assert any(row["reached"]["3.0"] for row in fresh.values())
     assert stopped_earlier >= 1  # some trial of A trained past B's threshold, and B still got B's own numbers
     assert "| 0 (scratch) |" in make_report(tmp_path / "b")
+    with open(tmp_path / "b" / "results.csv", newline="") as f:
+        origins = {(r["condition"], r["reused_from"]) for r in csv.DictReader(f)}
+    assert origins == {("scratch", "tiny-quick"), ("transfer-5", "tiny-quick"), ("transfer-8", "")}
 
     # trials of another protocol, or without this spec's thresholds, are refused by name
     other_window = load_spec(tiny(tmp_path, b_text.replace("window = 20", "window = 10")), quick=True)
@@ -308,3 +317,15 @@ def test_reuse_copies_exactly_the_rows_a_run_of_the_spec_computes(tmp_path):
         run_experiment(other_threshold, tmp_path / "d", workers=1, progress=False, reuse=tmp_path / "a")
     with pytest.raises(ReuseError, match="no results there"):
         run_experiment(b, tmp_path / "e", workers=1, progress=False, reuse=tmp_path / "nowhere")
+    (tmp_path / "damaged").mkdir()
+    (tmp_path / "damaged" / "results.sqlite").write_bytes(b"not a database at all" * 10)
+    with pytest.raises(ReuseError, match="--reuse .*damaged: .*results.sqlite"):
+        run_experiment(b, tmp_path / "f", workers=1, progress=False, reuse=tmp_path / "damaged")
+    assert not (tmp_path / "f" / "results.sqlite").exists()
+
+    # a run reused twice keeps its first origin
+    info = run_experiment(b, tmp_path / "g", workers=1, progress=False, reuse=tmp_path / "b")
+    assert info["reused"] == 3 and info["ran"] == 0
+    again = _rows(tmp_path / "g" / "results.sqlite")
+    assert again[("scratch", 0)]["reused_from"] == reused[("scratch", 0)]["reused_from"]
+    assert again[("transfer-8", 0)]["reused_from"]["experiment"] == "tiny-b-quick"

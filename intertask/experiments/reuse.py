@@ -15,10 +15,19 @@ trial of the other run answers this spec's trial exactly when
   initialisation, control values and transfer overrides);
 * the other run's thresholds include all of this spec's.
 
-Its times at this spec's thresholds are then copied unchanged.  The rest of
-the row (``target_episodes``, ``target_sim_hours``, ``final_moving_average_s``,
-``curve``, ``wall_s``) describes the trial as it ran, which may be longer than
-this spec would have trained; the row says so in ``reused_from``.
+Its times at this spec's thresholds are then copied unchanged, and the row
+says where it came from (``reused_from``; a row reused twice keeps its first
+origin).  A trial that reached all of this spec's thresholds would have
+stopped there, earlier than it ran: its ``curve`` is cut at the last of them,
+and ``target_episodes``, ``target_sim_hours`` and ``final_moving_average_s``,
+which this spec's run would have had different, are None, the values as it
+ran kept in ``reused_from["as_run"]``.  A trial that did not reach them all
+trained to the same budget in both runs, and its row is kept whole.
+
+As with resuming a run, the code that computed the other run's trials is
+taken to be today's (the store records the spec, not the code); files the
+spec names are checked through the other run's spec hash, which includes
+their digests.
 """
 
 from __future__ import annotations
@@ -28,8 +37,8 @@ import dataclasses
 import json
 from pathlib import Path
 
-from intertask.experiments.spec import ExperimentSpec, mapping_file_digest
-from intertask.experiments.store import ResultsStore
+from intertask.experiments.spec import ExperimentSpec
+from intertask.experiments.store import ResultsStore, StoreError
 
 # what a trial does not read: names, prose, and the table's shape
 _NOT_READ = ("name", "paper", "description", "quick", "control", "variant")
@@ -47,8 +56,6 @@ def trial_inputs(spec: ExperimentSpec) -> dict:
         eff.pop(k, None)
     eff["protocol"] = {k: v for k, v in spec.protocol.items() if k not in _PROTOCOL_NOT_READ}
     eff["quick"] = spec.quick
-    files = [s["mapping_file"] for s in [spec.transfer, *spec.raw.get("variant", [])] if "mapping_file" in s]
-    eff["mapping_file_digests"] = {f: mapping_file_digest(f) for f in files}
     return eff
 
 
@@ -75,20 +82,20 @@ def reusable_rows(spec: ExperimentSpec, other_dir, wanted: set[tuple[str, int]])
     Raises :class:`ReuseError` (one line) when the other run's trials are not
     this spec's; pairs the other run has not finished are simply left out.
     """
+    from intertask.experiments.report import load
+
     other_dir = Path(other_dir)
+    if not (other_dir / "results.sqlite").exists():
+        raise ReuseError(f"--reuse {other_dir}: no results there (expected {other_dir / 'results.sqlite'})")
     try:
-        store = ResultsStore(other_dir, readonly=True)
-    except FileNotFoundError:
-        raise ReuseError(f"--reuse {other_dir}: no results there (expected {other_dir / 'results.sqlite'})") from None
-    try:
-        text = store.spec_json()
-        if text is None:
-            raise ReuseError(f"--reuse {other_dir}: its store records no spec")
-        doc = json.loads(text)
-        other = ExperimentSpec(doc["spec"], bool(doc["quick"]))
-        rows = store.rows()
-    finally:
-        store.close()
+        other, rows = load(other_dir)  # the recorded spec, validated; the store opened read-only
+        with ResultsStore(other_dir, readonly=True) as store:
+            recorded_hash = store.spec_hash()
+    except (StoreError, FileNotFoundError) as exc:
+        raise ReuseError(f"--reuse {other_dir}: {exc}") from None
+    if recorded_hash != other.hash():  # the hash holds the digests of mapping files as they were then
+        raise ReuseError(f"--reuse {other_dir}: its recorded spec hash {recorded_hash} is not its spec's today ({other.hash()}): "
+                         f"a mapping file its spec names has changed since those trials ran")
     diff = _first_difference(trial_inputs(spec), trial_inputs(other))
     if diff:
         raise ReuseError(f"--reuse {other_dir}: its trials are not this spec's: they differ in {diff}")
@@ -109,6 +116,13 @@ def reusable_rows(spec: ExperimentSpec, other_dir, wanted: set[tuple[str, int]])
         new["spec_hash"] = spec.hash()
         for field in ("target_hours", "reached", "total_hours"):
             new[field] = {str(t): row[field][str(t)] for t in spec.thresholds}
-        new["reused_from"] = {"run": str(other_dir), "spec_hash": row["spec_hash"], "experiment": other.name}
+        origin = row.get("reused_from") or {"run": str(other_dir), "spec_hash": row["spec_hash"], "experiment": other.name}
+        if all(new["reached"].values()):  # this spec's run would have stopped at its last threshold
+            last = max(new["target_hours"].values())
+            if "as_run" not in origin:  # a row reused twice keeps the first run's values
+                origin = {**origin, "as_run": {k: row[k] for k in ("target_episodes", "target_sim_hours", "final_moving_average_s")}}
+            new["curve"] = [p for p in row["curve"] if p[0] <= last + 1e-9]
+            new.update(target_episodes=None, target_sim_hours=None, final_moving_average_s=None)
+        new["reused_from"] = origin
         out.append(new)
     return out

@@ -178,6 +178,10 @@ class ResultsStore:
                 f"results of two specs are never mixed: use another directory, or delete it to start over"
             )
 
+    def spec_hash(self) -> str | None:
+        row = self._sql("SELECT value FROM experiment WHERE key = 'spec_hash'")
+        return row[0][0] if row else None
+
     def spec_json(self) -> str | None:
         row = self._sql("SELECT value FROM experiment WHERE key = 'spec'")
         return row[0][0] if row else None
