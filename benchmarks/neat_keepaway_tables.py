@@ -192,7 +192,7 @@ def summary_002(data, order) -> None:
                 cell += f", {unreached} unreached"
             cells.append(cell)
         print(f"| {LABEL.get(c, c)} ({n[c]}) | " + " | ".join(cells) + " |")
-    last = ths[-1]
+    last = 8.5 if 8.5 in data else ths[-1]  # Figure 3's threshold
     print(f"\nFigure 3: hours to {last:.1f} s, mean ± SE, Student's p against scratch\n")
     print("| row | target | total |")
     print("| --- | --- | --- |")
@@ -205,7 +205,7 @@ def summary_002(data, order) -> None:
                 cell += f" (p {_p(x, _vals(data, last, 'scratch', i), True):.2f})"
             cells.append(cell)
         print(f"| {LABEL.get(c, c)} | " + " | ".join(cells) + " |")
-    print(f"\nThresholds (of {len(ths)}) where a row is faster than scratch at 95 % (Student's t):\n")
+    print(f"\nThresholds (of {len(ths)}) where a row is faster than scratch at 95 % (lower mean, Student's two-sided p < 0.05):\n")
     print("| row | target time | total time |")
     print("| --- | --- | --- |")
     for c in order:
@@ -231,7 +231,7 @@ def plot_002(data, order, path) -> None:
     import matplotlib.pyplot as plt
 
     ths = sorted(data)
-    last = ths[-1]
+    last = 8.5 if 8.5 in data else ths[-1]  # Figure 3's threshold
     fig, (ax2, ax3) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [3, 2]})
     for c in order:
         m = [np.mean(_vals(data, t, c, 0)) for t in ths]
