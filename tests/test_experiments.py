@@ -156,6 +156,9 @@ def test_same_seed_gives_identical_trial_rows(tmp_path):
         r.pop("wall_s")
     assert r1 == r2
     assert r1["source_episodes"] == 5 and r1["source_hours"] > 0
+    # the mapping as the trial used it: chi_H sends K4's pass to K3's, and a scratch trial has none
+    assert r1["mapping"]["chi_a"]["pass(K4)"] == "pass(K3)" and r1["mapping"]["chi_x"]
+    assert run_trial(spec, spec.conditions[0], 0)["mapping"] is None
     r3 = run_trial(spec, c, 1)
     assert r3["seed"] != r1["seed"]
 

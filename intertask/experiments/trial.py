@@ -58,6 +58,7 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
     source_time = 0.0
     source_episodes = 0
     transfer_info = {}
+    mapping_used = None  # chi_X and chi_A as the trial used them (a learned mapping differs from trial to trial)
     target_task = task_family.build(spec.target, spec.task_options, seed)
     target = family.new(target_task, seed=seed, **opts)
     if condition.init == "transfer":
@@ -75,6 +76,8 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         else:
             mapping = task_family.build_mapping(source_task, target_task, variant.pop("mapping", spec.mapping))
         transfer_info = family.rho(source, target, mapping, **{**spec.transfer_options, **variant})
+        mapping_used = {"name": mapping.name, "chi_x": {str(k): None if v is None else str(v) for k, v in mapping.chi_x.items()},
+                        "chi_a": {str(k): None if v is None else str(v) for k, v in mapping.chi_a.items()}}
     elif condition.init != "scratch":
         family.control(condition.init, target, seed=seed, **condition.control_values)
     # target training, in chunks, until every threshold is reached or the time runs out
@@ -113,5 +116,6 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         "final_moving_average_s": round(float(final[-1]), 4) if len(log) else None,
         "curve": compact_curve(log, spec.window),
         "transfer": transfer_info,
+        "mapping": mapping_used,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
