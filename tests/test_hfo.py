@@ -592,3 +592,12 @@ def test_curriculum_workers_train_agents_at_once_as_one_after_another_would(tmp_
     (tmp_path / "file").write_text("")
     assert main(["hfo", "curriculum", str(spec), "--out", str(tmp_path / "file")]) == 2  # said once, not once per agent
     assert capsys.readouterr().err == f"intertask: error: --out {tmp_path / 'file'} exists and is not a directory\n"
+    # --agent names a list of agents; an unknown name is refused before any trains
+    assert main(["hfo", "curriculum", str(spec), "--agent", "B, A", "--workers", "2", "--out", str(tmp_path / "four")]) == 0
+    assert (tmp_path / "four/A/progress.json").exists() and (tmp_path / "four/B/progress.json").exists()
+    assert main(["hfo", "curriculum", str(spec), "--agent", "B", "--out", str(tmp_path / "five")]) == 0
+    assert not (tmp_path / "five/A").exists() and (tmp_path / "five/B/progress.json").exists()
+    capsys.readouterr()
+    assert main(["hfo", "curriculum", str(spec), "--agent", "A,Agent9", "--out", str(tmp_path / "six")]) == 2
+    assert capsys.readouterr().err == "intertask: error: unknown agent 'Agent9'; the spec has: A, B\n"
+    assert not (tmp_path / "six").exists()

@@ -45,7 +45,8 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu = sub.add_parser("curriculum", help="train P-DDPG strikers through a curriculum of phases (seed 004)")
     cu.add_argument("spec", help="curriculum TOML file (experiments/seed004_table3.toml)")
     cu.add_argument("--quick", action="store_true", help="the file's [quick] settings, labelled QUICK")
-    cu.add_argument("--agent", default=None, help="run only this agent (default: every agent)")
+    cu.add_argument("--agent", default=None, metavar="NAME[,NAME...]",
+                    help="run only these agents, e.g. Agent3,Agent4 (default: every agent)")
     cu.add_argument("--workers", type=int_at_least("--workers", 0), default=1,
                     help="agents trained at once, one process and one torch thread each (default 1: one after another; 0: all cores)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
@@ -101,13 +102,15 @@ def run_curriculum_cmd(args) -> int:
 
     spec = load_curriculum(args.spec, quick=args.quick)
     names = [a.name for a in spec.agents]
-    if args.agent is not None and args.agent not in names:
-        raise ValueError(f"unknown agent {args.agent!r}; the spec has: {', '.join(names)}")
+    wanted = None if args.agent is None else [a.strip() for a in args.agent.split(",")]
+    for a in wanted or ():
+        if a not in names:
+            raise ValueError(f"unknown agent {a!r}; the spec has: {', '.join(names)}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():  # once, before any agent starts
         raise ValueError(f"--out {args.out} exists and is not a directory")
     # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
-    jobs = [(spec, i, args.out) for i, name in enumerate(names) if args.agent is None or name == args.agent]
+    jobs = [(spec, i, args.out) for i, name in enumerate(names) if wanted is None or name in wanted]
     with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
         failed = [f"{name}: {error}" for name, error in results if error is not None]
     if failed:  # every other agent ran to its end; each failed one resumes from its last checkpoint
