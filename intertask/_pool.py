@@ -153,3 +153,39 @@ def imap(fn: Callable, jobs: Iterable[tuple], workers: int, ordered: bool = True
             executor.shutdown(wait=True)
         else:  # interrupted, an error, or the caller stopped early: stop every worker now
             _terminate(executor)
+
+
+def ray_imap(fn: Callable, jobs: Iterable[tuple], workers: int | None = None, address: str | None = None,
+             log_to_driver: bool = False) -> Iterator:
+    """``fn(*job)`` for each job as Ray tasks of one CPU each, yielded as they finish.
+
+    Ray's joblib backend cannot hand results back one by one (it supports no
+    ``return_as`` generator), which callers need to commit each result at
+    once; so the jobs go out as Ray tasks and come back through ``ray.wait``.
+    At most ``workers`` are in flight (``None``: all of them, and the
+    cluster's CPUs decide).  Ray is started on first use (the cluster at
+    ``address``, or a local instance); ``log_to_driver`` shows the tasks'
+    printed lines here.
+    """
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=log_to_driver)
+    remote = ray.remote(num_cpus=1)(fn)
+    waiting = list(jobs)
+    pending = []
+    while waiting or pending:
+        while waiting and (workers is None or len(pending) < workers):
+            pending.append(remote.remote(*waiting.pop(0)))
+        done, pending = ray.wait(pending, num_returns=1)
+        for ref in done:
+            yield ray.get(ref)
+
+
+def ray_missing() -> str | None:
+    """The one line to print when Ray is asked for and not installed, else None."""
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        return "--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'"
+    return None

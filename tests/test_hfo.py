@@ -601,3 +601,42 @@ def test_curriculum_workers_train_agents_at_once_as_one_after_another_would(tmp_
     assert main(["hfo", "curriculum", str(spec), "--agent", "A,Agent9", "--out", str(tmp_path / "six")]) == 2
     assert capsys.readouterr().err == "intertask: error: unknown agent 'Agent9'; the spec has: A, B\n"
     assert not (tmp_path / "six").exists()
+
+
+@pytest.mark.slow
+def test_curriculum_on_a_local_ray_instance_trains_as_local_processes_do(tmp_path, capsys):
+    ray = pytest.importorskip("ray")
+    from intertask.cli import main
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\neval_every = 100\neval_episodes = 2\nmax_phase_iterations = 200\n'
+                    '[learner]\nhidden = [16]\nreplay_capacity = 3000\nlearning_starts = 20\n'
+                    '[[phase]]\nphase = 1\n[[agent]]\nname = "A"\nadvance = "goal_rate"\n'
+                    '[[agent]]\nname = "B"\nadvance = "goal_rate"\n')
+    try:  # a machine that cannot start Ray at all (no shared memory, ...) is not our defect
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    except Exception as e:  # noqa: BLE001
+        pytest.skip(f"cannot start a local Ray instance here: {e}")
+    try:
+        assert main(["hfo", "curriculum", str(spec), "--backend", "ray", "--workers", "0", "--out", str(tmp_path / "ray")]) == 0
+    finally:
+        ray.shutdown()
+    assert main(["hfo", "curriculum", str(spec), "--out", str(tmp_path / "local")]) == 0
+    for name in ("A", "B"):
+        on_ray, local = (json.loads((tmp_path / d / name / "progress.json").read_text()) for d in ("ray", "local"))
+        assert _without_wall(on_ray) == _without_wall(local)
+
+
+def test_curriculum_backend_errors_are_one_line_before_any_agent_trains(tmp_path, capsys, monkeypatch):
+    import sys
+
+    from intertask.cli import main
+
+    spec = tmp_path / "c.toml"
+    spec.write_text('[curriculum]\n[[phase]]\nphase = 1\n[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
+    assert main(["hfo", "curriculum", str(spec), "--address", "ray://example:10001", "--out", str(tmp_path / "a")]) == 2
+    assert capsys.readouterr().err == "intertask: error: --address is the address of a Ray cluster: it needs --backend ray\n"
+    monkeypatch.setitem(sys.modules, "ray", None)  # 'import ray' raises ImportError, as where it is not installed
+    assert main(["hfo", "curriculum", str(spec), "--backend", "ray", "--out", str(tmp_path / "b")]) == 2
+    assert "--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

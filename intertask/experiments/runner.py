@@ -16,7 +16,7 @@ import sys
 import time
 from contextlib import closing
 
-from intertask._pool import cap_workers, imap
+from intertask._pool import cap_workers, imap, ray_imap, ray_missing
 from intertask.experiments.reuse import reusable_rows
 from intertask.experiments.spec import ExperimentSpec
 from intertask.experiments.store import ResultsStore
@@ -27,31 +27,6 @@ def _trial_job(spec_raw, quick, condition, trial):
     from intertask.experiments.spec import ExperimentSpec as _Spec
 
     return run_trial(_Spec(spec_raw, quick), condition, trial)
-
-
-def _ray_results(spec, jobs, address, workers):
-    """Trials as Ray tasks (one CPU each), yielded as they finish.
-
-    Ray's joblib backend cannot hand results back one by one (it supports no
-    ``return_as`` generator), which the results store needs to commit each
-    trial at once; so the Ray path submits the same trial function as Ray
-    tasks and collects them with ``ray.wait``.  At most ``workers`` trials are
-    in flight (``None``: all of them, and the cluster's CPUs decide).
-    """
-    import ray
-
-    if not ray.is_initialized():
-        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-    remote = ray.remote(num_cpus=1)(_trial_job)
-    waiting = list(jobs)
-    pending = []
-    while waiting or pending:
-        while waiting and (workers is None or len(pending) < workers):
-            c, t = waiting.pop(0)
-            pending.append(remote.remote(spec.raw, spec.quick, c, t))
-        done, pending = ray.wait(pending, num_returns=1)
-        for ref in done:
-            yield ray.get(ref)
 
 
 class _Progress:
@@ -98,11 +73,8 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
         raise ValueError(f"unknown backend {backend!r}; choose local or ray")
     if address is not None and backend != "ray":
         raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
-    if backend == "ray":  # before the store is bound to the spec: a refused run leaves nothing behind
-        try:
-            import ray  # noqa: F401
-        except ImportError:
-            raise ValueError("--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'") from None
+    if backend == "ray" and ray_missing():  # before the store is bound to the spec: a refused run leaves nothing behind
+        raise ValueError(ray_missing())
     # another run's trials are checked before this directory is touched: a refused --reuse binds nothing
     offered = reusable_rows(spec, reuse, {(c.key, t) for t in range(spec.trials) for c in spec.conditions}) if reuse is not None else []
     store = ResultsStore(out_dir)
@@ -122,7 +94,7 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
         bar = _Progress(total, total - len(jobs), spec.name + (" [QUICK]" if spec.quick else ""), progress)
         t0 = time.perf_counter()
         if jobs and backend == "ray":
-            for row in _ray_results(spec, jobs, address, workers):
+            for row in ray_imap(_trial_job, [(spec.raw, spec.quick, c, t) for c, t in jobs], workers, address):
                 store.add(row)
                 bar.step()
         elif jobs:

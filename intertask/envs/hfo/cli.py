@@ -50,6 +50,9 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu.add_argument("--workers", type=int_at_least("--workers", 0), default=1,
                     help="agents trained at once, one process and one torch thread each (default 1: one after another; 0: all cores)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
+    cu.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="local processes (default) or Ray tasks, one CPU each: on a cluster, --out must be a shared directory")
+    cu.add_argument("--address", default=None, help="Ray cluster address (with --backend ray; default: start a local Ray)")
     cu.set_defaults(func=run_curriculum_cmd)
     rp = sub.add_parser("replay", help="record striker episodes as a game log (.rcg), a PNG, a GIF and an HTML player")
     rp.add_argument("--striker", default="hand", help="hand, random, or a P-DDPG learner file (.npz) played greedily (default hand)")
@@ -97,8 +100,13 @@ def run_eval(args) -> int:
 def run_curriculum_cmd(args) -> int:
     from contextlib import closing
 
-    from intertask._pool import imap
+    from intertask._pool import imap, ray_imap, ray_missing
     from intertask.envs.hfo.curriculum import load_curriculum
+
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
+    if args.backend == "ray" and ray_missing():
+        raise ValueError(ray_missing())
 
     spec = load_curriculum(args.spec, quick=args.quick)
     names = [a.name for a in spec.agents]
@@ -111,8 +119,12 @@ def run_curriculum_cmd(args) -> int:
         raise ValueError(f"--out {args.out} exists and is not a directory")
     # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
     jobs = [(spec, i, args.out) for i, name in enumerate(names) if wanted is None or name in wanted]
-    with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
+    if args.backend == "ray":  # --workers 0: every agent at once, the cluster's CPUs decide
+        results = ray_imap(_curriculum_job, jobs, args.workers or None, args.address, log_to_driver=True)
         failed = [f"{name}: {error}" for name, error in results if error is not None]
+    else:
+        with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
+            failed = [f"{name}: {error}" for name, error in results if error is not None]
     if failed:  # every other agent ran to its end; each failed one resumes from its last checkpoint
         raise ValueError("; ".join(failed))
     return 0
