@@ -170,16 +170,27 @@ def ray_imap(fn: Callable, jobs: Iterable[tuple], workers: int | None = None, ad
     import ray
 
     if not ray.is_initialized():
-        ray.init(address=address, ignore_reinit_error=True, log_to_driver=log_to_driver)
+        try:
+            ray.init(address=address, ignore_reinit_error=True, log_to_driver=log_to_driver)
+        except (ConnectionError, RuntimeError) as exc:  # a bad --address: one line, not Ray's traceback
+            raise ValueError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
     remote = ray.remote(num_cpus=1)(fn)
+    workers = workers or None  # 0, as for imap: no limit of our own
     waiting = list(jobs)
     pending = []
-    while waiting or pending:
-        while waiting and (workers is None or len(pending) < workers):
-            pending.append(remote.remote(*waiting.pop(0)))
-        done, pending = ray.wait(pending, num_returns=1)
-        for ref in done:
-            yield ray.get(ref)
+    finished_cleanly = False
+    try:
+        while waiting or pending:
+            while waiting and (workers is None or len(pending) < workers):
+                pending.append(remote.remote(*waiting.pop(0)))
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                yield ray.get(ref)
+        finished_cleanly = True
+    finally:
+        if not finished_cleanly:  # an error, Ctrl-C or a caller that stopped: cancel what still runs, as imap does
+            for ref in pending:
+                ray.cancel(ref, force=True)
 
 
 def ray_missing() -> str | None:

@@ -640,3 +640,5 @@ def test_curriculum_backend_errors_are_one_line_before_any_agent_trains(tmp_path
     assert main(["hfo", "curriculum", str(spec), "--backend", "ray", "--out", str(tmp_path / "b")]) == 2
     assert "--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'" in capsys.readouterr().err
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+    assert main(["hfo", "curriculum", str(spec), "--agent", "A,", "--out", str(tmp_path / "c")]) == 2
+    assert capsys.readouterr().err == "intertask: error: --agent 'A,' has an empty name; name agents separated by commas, e.g. Agent3,Agent4\n"

@@ -48,7 +48,8 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
     cu.add_argument("--agent", default=None, metavar="NAME[,NAME...]",
                     help="run only these agents, e.g. Agent3,Agent4 (default: every agent)")
     cu.add_argument("--workers", type=int_at_least("--workers", 0), default=1,
-                    help="agents trained at once, one process and one torch thread each (default 1: one after another; 0: all cores)")
+                    help="agents trained at once, one process and one torch thread each (default 1: one after another; "
+                         "0: all cores, or with --backend ray every agent at once)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
     cu.add_argument("--backend", choices=("local", "ray"), default="local",
                     help="local processes (default) or Ray tasks, one CPU each: on a cluster, --out must be a shared directory")
@@ -112,6 +113,8 @@ def run_curriculum_cmd(args) -> int:
     names = [a.name for a in spec.agents]
     wanted = None if args.agent is None else [a.strip() for a in args.agent.split(",")]
     for a in wanted or ():
+        if not a:
+            raise ValueError(f"--agent {args.agent!r} has an empty name; name agents separated by commas, e.g. Agent3,Agent4")
         if a not in names:
             raise ValueError(f"unknown agent {a!r}; the spec has: {', '.join(names)}")
     out = Path(args.out)
@@ -120,11 +123,11 @@ def run_curriculum_cmd(args) -> int:
     # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
     jobs = [(spec, i, args.out) for i, name in enumerate(names) if wanted is None or name in wanted]
     if args.backend == "ray":  # --workers 0: every agent at once, the cluster's CPUs decide
-        results = ray_imap(_curriculum_job, jobs, args.workers or None, args.address, log_to_driver=True)
-        failed = [f"{name}: {error}" for name, error in results if error is not None]
+        results = ray_imap(_curriculum_job, jobs, args.workers, args.address, log_to_driver=True)
     else:
-        with closing(imap(_curriculum_job, jobs, args.workers, ordered=False)) as results:
-            failed = [f"{name}: {error}" for name, error in results if error is not None]
+        results = imap(_curriculum_job, jobs, args.workers, ordered=False)
+    with closing(results):
+        failed = [f"{name}: {error}" for name, error in results if error is not None]
     if failed:  # every other agent ran to its end; each failed one resumes from its last checkpoint
         raise ValueError("; ".join(failed))
     return 0
