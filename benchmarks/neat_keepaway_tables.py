@@ -87,10 +87,10 @@ def _se(x) -> float:
     return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else float("nan")
 
 
-def per_threshold(data, order, paper: bool) -> None:
+def per_threshold(data, order, paper: bool, paper_name: str = "paper") -> None:
     for th in sorted(data):
         print(f"\n**Threshold {th:g} s**\n")
-        print("| row | target h | total h | reached | p target (Student / Welch) | p total (Student / Welch) | paper target | paper total |")
+        print(f"| row | target h | total h | reached | p target (Student / Welch) | p total (Student / Welch) | {paper_name} target | {paper_name} total |")
         print("| --- | --- | --- | --- | --- | --- | --- | --- |")
         base = data[th].get("scratch", [])
         for c in order:
@@ -276,7 +276,8 @@ def main(argv=None) -> int:
     if args.summary:
         (summary_002 if args.paper == "002" else summary)(data, order)
     else:
-        per_threshold(data, order, args.paper != "none")
+        # seed 002 prints no values: its shared rows are shown beside seed 001 Table 2's, named as such
+        per_threshold(data, order, args.paper != "none", "seed 001" if args.paper == "002" else "paper")
     if args.png:
         if args.paper == "002":
             plot_002(data, order, args.png)
