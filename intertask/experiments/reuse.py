@@ -10,7 +10,7 @@ trial of the other run answers this spec's trial exactly when
 
 * the two specs agree in every field a trial reads (tasks, learner, transfer,
   protocol less ``thresholds``, ``trials`` and ``source_episodes``, QUICK or
-  not, the digests of mapping files);
+  not);
 * the condition is the same (its key, which seeds it, its source training,
   initialisation, control values and transfer overrides);
 * the other run's thresholds include all of this spec's.
@@ -106,6 +106,7 @@ def reusable_rows(spec: ExperimentSpec, other_dir, wanted: set[tuple[str, int]])
     ours = {c.key: c for c in spec.conditions}
     theirs = {c.key: c for c in other.conditions}
     shared = {k for k in ours if k in theirs and _same_condition(ours[k], theirs[k])}
+    our_hash = spec.hash()
     out = []
     for row in rows:
         key = row["condition"]
@@ -113,7 +114,7 @@ def reusable_rows(spec: ExperimentSpec, other_dir, wanted: set[tuple[str, int]])
             continue
         new = dict(row)
         new["label"] = ours[key].label
-        new["spec_hash"] = spec.hash()
+        new["spec_hash"] = our_hash
         for field in ("target_hours", "reached", "total_hours"):
             new[field] = {str(t): row[field][str(t)] for t in spec.thresholds}
         origin = row.get("reused_from") or {"run": str(other_dir), "spec_hash": row["spec_hash"], "experiment": other.name}

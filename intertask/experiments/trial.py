@@ -76,8 +76,7 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         else:
             mapping = task_family.build_mapping(source_task, target_task, variant.pop("mapping", spec.mapping))
         transfer_info = family.rho(source, target, mapping, **{**spec.transfer_options, **variant})
-        mapping_used = {"name": mapping.name, "chi_x": {str(k): None if v is None else str(v) for k, v in mapping.chi_x.items()},
-                        "chi_a": {str(k): None if v is None else str(v) for k, v in mapping.chi_a.items()}}
+        mapping_used = mapping.to_dict()
     elif condition.init != "scratch":
         family.control(condition.init, target, seed=seed, **condition.control_values)
     # target training, in chunks, until every threshold is reached or the time runs out
