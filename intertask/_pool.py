@@ -193,10 +193,14 @@ def ray_imap(fn: Callable, jobs: Iterable[tuple], workers: int | None = None, ad
                 ray.cancel(ref, force=True)
 
 
-def ray_missing() -> str | None:
-    """The one line to print when Ray is asked for and not installed, else None."""
-    try:
-        import ray  # noqa: F401
-    except ImportError:
-        return "--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'"
-    return None
+def check_backend(backend: str, address: str | None) -> None:
+    """ValueError (one line) for a backend that cannot run: unknown, --address without Ray, Ray not installed."""
+    if backend not in ("local", "ray"):
+        raise ValueError(f"unknown backend {backend!r}; choose local or ray")
+    if address is not None and backend != "ray":
+        raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise ValueError("--backend ray needs Ray, which is not installed: pip install 'intertask[ray]'") from None

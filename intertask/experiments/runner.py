@@ -16,7 +16,7 @@ import sys
 import time
 from contextlib import closing
 
-from intertask._pool import cap_workers, imap, ray_imap, ray_missing
+from intertask._pool import cap_workers, check_backend, imap, ray_imap
 from intertask.experiments.reuse import reusable_rows
 from intertask.experiments.spec import ExperimentSpec
 from intertask.experiments.store import ResultsStore
@@ -69,12 +69,7 @@ def run_experiment(spec: ExperimentSpec, out_dir, workers: int | None = None, ba
     spec's own (:mod:`intertask.experiments.reuse`); they are copied in
     instead of run again.
     """
-    if backend not in ("local", "ray"):
-        raise ValueError(f"unknown backend {backend!r}; choose local or ray")
-    if address is not None and backend != "ray":
-        raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
-    if backend == "ray" and ray_missing():  # before the store is bound to the spec: a refused run leaves nothing behind
-        raise ValueError(ray_missing())
+    check_backend(backend, address)  # before the store is bound to the spec: a refused run leaves nothing behind
     # another run's trials are checked before this directory is touched: a refused --reuse binds nothing
     offered = reusable_rows(spec, reuse, {(c.key, t) for t in range(spec.trials) for c in spec.conditions}) if reuse is not None else []
     store = ResultsStore(out_dir)

@@ -101,13 +101,10 @@ def run_eval(args) -> int:
 def run_curriculum_cmd(args) -> int:
     from contextlib import closing
 
-    from intertask._pool import imap, ray_imap, ray_missing
+    from intertask._pool import check_backend, imap, ray_imap
     from intertask.envs.hfo.curriculum import load_curriculum
 
-    if args.address is not None and args.backend != "ray":
-        raise ValueError("--address is the address of a Ray cluster: it needs --backend ray")
-    if args.backend == "ray" and ray_missing():
-        raise ValueError(ray_missing())
+    check_backend(args.backend, args.address)
 
     spec = load_curriculum(args.spec, quick=args.quick)
     names = [a.name for a in spec.agents]
