@@ -318,6 +318,32 @@ def test_one_update_follows_the_equations_of_the_module_docstring():
         assert any(not np.array_equal(new[k].numpy(), before[online].state_dict()[k].numpy()) for k in new)  # it stepped
 
 
+def test_the_fast_adam_and_target_steps_are_torchs_reference_adam_and_the_soft_update():
+    """The learner's fused Adam and one-pass soft update train as torch's per-tensor Adam and tau-mixing do."""
+    rng = np.random.default_rng(1)
+    n = 300
+    batch = (rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.uniform(-1, 1, (n, 10)).astype(np.float32),
+             rng.uniform(0, 5, n).astype(np.float32), rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.random(n) < 0.2)
+    fast, ref = PDDPG(59, seed=5, config=SMALL), PDDPG(59, seed=5, config=SMALL)
+    cfg = ref.config
+    kw = {"betas": (cfg.adam_beta1, cfg.adam_beta2), "eps": cfg.adam_eps, "foreach": False, "fused": False}
+    ref.actor_opt = torch.optim.Adam(ref.actor.parameters(), lr=cfg.actor_lr, **kw)
+    ref.critic_opt = torch.optim.Adam(ref.critic.parameters(), lr=cfg.critic_lr, **kw)
+    for L in (fast, ref):
+        L.replay.add_episode(*batch, cfg.gamma)
+    for _ in range(25):
+        before = {k: [p.detach().clone() for p in net.parameters()] for k, net in ref._nets().items()}
+        ref_info = ref.update()
+        for online, target in (("actor", "actor_target"), ("critic", "critic_target")):
+            for old, p, pt in zip(before[target], ref._nets()[online].parameters(), ref._nets()[target].parameters()):
+                assert torch.allclose(pt, (1 - cfg.tau) * old + cfg.tau * p, atol=1e-7)
+        assert np.isclose(fast.update()["critic_loss"], ref_info["critic_loss"], rtol=1e-4)
+    for name, net in fast._nets().items():
+        for p, q in zip(net.parameters(), ref._nets()[name].parameters()):
+            assert torch.allclose(p, q, rtol=1e-4, atol=1e-6), name
+    assert not torch.equal(fast.actor[0].weight, PDDPG(59, seed=5, config=SMALL).actor[0].weight)  # it trained
+
+
 def test_exploration_anneals_over_agent_actions_and_updates_come_at_the_ratio():
     L = PDDPG(59, seed=0, config=SMALL)
     for steps, eps in ((0, 1.0), (5_000, 0.55), (10_000, 0.1), (50_000, 0.1)):

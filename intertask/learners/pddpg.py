@@ -133,6 +133,20 @@ def _mlp(torch, n_in: int, hidden, n_out: int, slope: float, std: float):
     return net
 
 
+def _adam(torch, net, lr: float, cfg: PDDPGConfig):
+    """Adam with dqn-hfo's momenta, fused where this torch has a fused CPU step (2.4 and later).
+
+    The fused step is the same update as torch's per-tensor loop, to float rounding
+    (``tests/test_hfo.py`` holds them side by side); it cut a full-size update from about
+    19 to 12 ms, a third of which had been the two optimisers' elementwise passes.
+    """
+    kw = {"lr": lr, "betas": (cfg.adam_beta1, cfg.adam_beta2), "eps": cfg.adam_eps}
+    try:
+        return torch.optim.Adam(net.parameters(), fused=True, **kw)
+    except (RuntimeError, TypeError):  # a torch without the fused CPU kernel
+        return torch.optim.Adam(net.parameters(), **kw)
+
+
 def invert_gradients(grad, value, low, high):
     """Inverting gradients (Hausknecht & Stone 2016, eq. 4) on ascent directions ``grad`` of outputs ``value``.
 
@@ -212,9 +226,8 @@ class PDDPG:
         self.critic_target = _mlp(torch, self.n_features + self.n_outputs, cfg.hidden, 1, cfg.leaky_slope, cfg.init_std)
         self.actor_target.load_state_dict(self.actor.state_dict())
         self.critic_target.load_state_dict(self.critic.state_dict())
-        betas = (cfg.adam_beta1, cfg.adam_beta2)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr, betas=betas, eps=cfg.adam_eps)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.critic_lr, betas=betas, eps=cfg.adam_eps)
+        self.actor_opt = _adam(torch, self.actor, cfg.actor_lr, cfg)
+        self.critic_opt = _adam(torch, self.critic, cfg.critic_lr, cfg)
         self.low = torch.tensor(HFO_OUTPUT_LOW)
         self.high = torch.tensor(HFO_OUTPUT_HIGH)
         self.replay = ReplayMemory(cfg.replay_capacity, self.n_features, self.n_outputs)
@@ -279,7 +292,7 @@ class PDDPG:
         critic_loss = 0.5 * ((q - y) ** 2).mean()
         self.critic_opt.zero_grad()
         critic_loss.backward()
-        torch.nn.utils.clip_grad_norm_(self.critic.parameters(), cfg.grad_clip)
+        torch.nn.utils.clip_grad_norm_(self.critic.parameters(), cfg.grad_clip, foreach=True)
         self.critic_opt.step()
         # actor: dQ/d(outputs), bounded by inverting gradients, back-propagated into the actor
         out = self.actor(s)
@@ -289,13 +302,12 @@ class PDDPG:
         dq = invert_gradients(dq, out_d.detach(), self.low, self.high)
         self.actor_opt.zero_grad()
         out.backward(-dq)  # ascend Q
-        torch.nn.utils.clip_grad_norm_(self.actor.parameters(), cfg.grad_clip)
+        torch.nn.utils.clip_grad_norm_(self.actor.parameters(), cfg.grad_clip, foreach=True)
         self.actor_opt.step()
-        # soft target updates
+        # soft target updates: target <- target + tau (online - target), one pass over all tensors
         with torch.no_grad():
             for net, tgt in ((self.actor, self.actor_target), (self.critic, self.critic_target)):
-                for p, pt in zip(net.parameters(), tgt.parameters()):
-                    pt.mul_(1.0 - cfg.tau).add_(p, alpha=cfg.tau)
+                torch._foreach_lerp_(list(tgt.parameters()), list(net.parameters()), cfg.tau)
         self.n_updates += 1
         return {"critic_loss": float(critic_loss.detach()), "q": float(q.detach().mean())}
 
