@@ -463,6 +463,19 @@ def test_the_table4_curriculum_is_seed_004s_defended_schedule():
     assert {p.reward for p in u.phases} == {"sparse"} and u.agents == s.agents and u.name != s.name
 
 
+def test_the_2020_check_differs_from_table3_phase1_only_in_the_settings_it_names():
+    import dataclasses
+
+    from intertask.envs.hfo.curriculum import load_curriculum
+
+    t3, check = load_curriculum("experiments/seed004_table3.toml"), load_curriculum("experiments/seed004_dqnhfo2020_phase1.toml")
+    assert check.phases == t3.phases[:1]
+    differ = {f.name for f in dataclasses.fields(t3) if getattr(t3, f.name) != getattr(check, f.name)}
+    assert differ == {"name", "label", "phases", "agents", "learner", "iteration_unit", "threshold", "y_reading",
+                      "max_phase_iterations", "checkpoint_every"}
+    assert (check.iteration_unit, check.y_reading, check.threshold, check.learner) == ("update", "hfo_flags", 1.0, {"epsilon_actions": 100_000})
+
+
 def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, capsys):
     from intertask.cli import main
     from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
