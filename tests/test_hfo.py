@@ -415,6 +415,60 @@ advance = "goal_rate"
         run_curriculum(s, 0, tmp_path / "a_file", log=lambda m: None)  # before any training
 
 
+def test_phase_start_restart_is_the_2020_rerun_keep_weights_and_replay_begin_targets_adam_epsilon_anew(tmp_path):
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    L = PDDPG(59, seed=2, config=SMALL)
+    rng = np.random.default_rng(0)
+    n = 200
+    L.replay.add_episode(rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.uniform(-1, 1, (n, 10)).astype(np.float32),
+                         rng.uniform(0, 5, n).astype(np.float32), rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.random(n) < 0.2, L.config.gamma)
+    L.n_steps = 50_000
+    for _ in range(5):
+        L.update()
+    weights, replay = {k: v.clone() for k, v in L.actor.state_dict().items()}, L.replay.arrays()
+    assert not torch.equal(L.actor_target[0].weight, L.actor[0].weight) and np.isclose(L.epsilon, L.config.epsilon_end)
+    L.restart_phase()
+    assert all(torch.equal(v, L.actor.state_dict()[k]) for k, v in weights.items())
+    assert all(np.array_equal(v, L.replay.arrays()[k]) for k, v in replay.items())
+    for online, target in ((L.actor, L.actor_target), (L.critic, L.critic_target)):
+        assert all(torch.equal(p, q) for p, q in zip(online.parameters(), target.parameters()))
+    assert not L.actor_opt.state and not L.critic_opt.state and L.epsilon == L.config.epsilon_start
+    L.update()  # and it trains on from there
+
+    body = """[curriculum]
+eval_every = 100
+eval_episodes = 2
+max_phase_iterations = 100
+phase_start = "restart"
+[learner]
+hidden = [16]
+replay_capacity = 3000
+learning_starts = 20
+[[phase]]
+phase = 1
+[[phase]]
+phase = 2
+[[agent]]
+name = "A"
+advance = "goal_rate"
+"""
+    spec = tmp_path / "c.toml"
+    for mode in ("restart", "continue"):
+        spec.write_text(body.replace('"restart"', f'"{mode}"'))
+        p1, p2 = run_curriculum(load_curriculum(spec), 0, tmp_path / mode, log=lambda m: None)["phases"]
+        second = PDDPG.from_file(tmp_path / mode / "A" / "phase2.npz")
+        adam_steps = int(second.actor_opt.state_dict()["state"][0]["step"])
+        if mode == "restart":  # the exploration counter and Adam count phase 2 alone
+            assert second.n_steps == p2["steps"] and adam_steps == p2["updates"]
+        else:
+            assert second.n_steps == p1["steps"] + p2["steps"] and adam_steps == p1["updates"] + p2["updates"]
+        assert second.replay.size == p1["steps"] + p2["steps"]  # the replay carried either way
+    spec.write_text(body.replace('"restart"', '"reset"'))
+    with pytest.raises(ValueError, match="phase_start must be 'continue' or 'restart', got 'reset'"):
+        load_curriculum(spec)
+
+
 def test_curriculum_phases_carry_a_goalie_capacity_and_refuse_bad_ones_at_load(tmp_path):
     from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
 

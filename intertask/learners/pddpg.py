@@ -267,6 +267,20 @@ class PDDPG:
             self.n_steps += len(obs)
         return self.choose(out), out[:, self.n_actions:].astype(np.float64), out
 
+    def restart_phase(self) -> None:
+        """The 2020 dqn-hfo re-run's phase change: keep weights and replay; targets re-cloned, Adam and epsilon anew.
+
+        The first author's re-run loads the actor and critic weights and the replay memory into a fresh
+        solver at every phase (research notes ``seed_004_hfo_pddpg.md`` §3.1), so its targets start as
+        copies of the online networks, its Adam moments at zero and its exploration at epsilon 1.0.
+        """
+        torch, cfg = self.torch, self.config
+        self.actor_target.load_state_dict(self.actor.state_dict())
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        self.actor_opt = _adam(torch, self.actor, cfg.actor_lr, cfg)
+        self.critic_opt = _adam(torch, self.critic, cfg.critic_lr, cfg)
+        self.n_steps = 0
+
     # ---- learning ----------------------------------------------------------------------
     def end_episode(self, s, a, r, s2, done) -> int:
         """Store a finished episode and run the updates it earns (update_ratio x its steps); returns how many ran."""

@@ -16,6 +16,14 @@ goalie's share of cycles, seed 004 §3.2), ``reward`` (sparse, shaped),
 ``observation`` (full, partial) and ``threshold`` (its own goal rate to
 advance); each is checked when the file is loaded.
 
+``phase_start = "restart"`` is the other reading, the first author's 2020
+re-run on dqn-hfo (research notes ``seed_004_hfo_pddpg.md`` §3.1 and §5 items
+3 and 5): the weights and the replay memory carry over, but each phase
+after the first re-clones the targets from the online networks, starts
+Adam afresh and restarts the exploration counter, so epsilon anneals
+again from 1.0 (his best-evaluation snapshot is not taken: the learner
+carried is the phase's last).
+
 A phase ends (:class:`PhaseTrainer`):
 
 * ``advance = "goal_rate"`` (agents 1, 2, 5, 6): at the first greedy
@@ -62,8 +70,9 @@ _TOP_KEYS = {"curriculum", "learner", "phase", "agent", "quick"}
 _CURRICULUM_KEYS = {
     "name", "label", "experiment", "iteration_unit", "threshold", "final_threshold", "eval_every", "eval_episodes",
     "phase_iterations", "max_phase_iterations", "server", "y_reading", "max_cycles", "untouched_time", "base_seed",
-    "checkpoint_every",
+    "checkpoint_every", "phase_start",
 }
+PHASE_STARTS = ("continue", "restart")
 _PHASE_KEYS = {"phase", "goalie", "reward", "observation", "capacity", "threshold"}
 _AGENT_KEYS = {"name", "advance", "seed"}
 
@@ -105,6 +114,7 @@ class CurriculumSpec:
     untouched_time: int = 0
     base_seed: int = 0
     checkpoint_every: int = 100_000  # save the phase in progress every this many iterations (0: only at phase ends)
+    phase_start: str = "continue"  # "continue" (seed 004 §3.1, the default) or "restart" (the 2020 dqn-hfo re-run)
 
     def task_options(self) -> dict:
         return {"server": self.server, "y_reading": self.y_reading, "max_cycles": self.max_cycles, "untouched_time": self.untouched_time}
@@ -183,6 +193,8 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
         raise ValueError(f"{path}: a curriculum needs at least one [[agent]]")
     if cur.get("iteration_unit", "step") not in ("step", "update"):
         raise ValueError(f"{path}: iteration_unit must be 'step' or 'update', got {cur.get('iteration_unit')!r}")
+    if cur.get("phase_start", "continue") not in PHASE_STARTS:
+        raise ValueError(f"{path}: phase_start must be 'continue' or 'restart', got {cur.get('phase_start')!r}")
     from intertask.learners.pddpg import PDDPGConfig
 
     PDDPGConfig.from_dict(learner)  # unknown learner keys fail here, before any work
@@ -348,6 +360,8 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             learner = PDDPG(task.n_features, seed=seed, config=PDDPGConfig.from_dict(spec.learner), task_options=task.options)
         elif resume is None and learner.n_features != task.n_features:
             raise ValueError(f"phase {ph.phase} has {task.n_features} features, the carried learner {learner.n_features}")
+        elif resume is None and spec.phase_start == "restart":
+            learner.restart_phase()  # a phase begun afresh (not resumed from its checkpoint): targets, Adam, epsilon anew
         tr = PhaseTrainer(task, learner, seed * 100 + ph.phase, spec.eval_every, spec.eval_episodes, spec.iteration_unit)
         wall0 = 0.0
         if resume:
