@@ -280,6 +280,9 @@ def test_same_seed_same_result_and_carry():
         assert np.array_equal(v, c.replay.arrays()[k])
     c.rng = copy.deepcopy(a.rng)  # the minibatch draws are the target's own: given the source's, it goes on as the source
     assert c.update() == a.update()
+    moments = c.actor_opt.state[c.actor[0].weight]["exp_avg"].clone()
+    a.update()  # the source trains on: the target's carried Adam moments are its own copy, not the source's tensors
+    assert torch.equal(c.actor_opt.state[c.actor[0].weight]["exp_avg"], moments)
 
 
 def test_replay_labels_each_transition_with_its_monte_carlo_return():
@@ -325,6 +328,8 @@ def test_the_fast_adam_and_target_steps_are_torchs_reference_adam_and_the_soft_u
     batch = (rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.uniform(-1, 1, (n, 10)).astype(np.float32),
              rng.uniform(0, 5, n).astype(np.float32), rng.uniform(-1, 1, (n, 59)).astype(np.float32), rng.random(n) < 0.2)
     fast, ref = PDDPG(59, seed=5, config=SMALL), PDDPG(59, seed=5, config=SMALL)
+    if tuple(int(x) for x in torch.__version__.split(".")[:2]) >= (2, 4):  # a torch with the fused CPU kernel uses it
+        assert fast.actor_opt.param_groups[0]["fused"] and fast.critic_opt.param_groups[0]["fused"]
     cfg = ref.config
     kw = {"betas": (cfg.adam_beta1, cfg.adam_beta2), "eps": cfg.adam_eps, "foreach": False, "fused": False}
     ref.actor_opt = torch.optim.Adam(ref.actor.parameters(), lr=cfg.actor_lr, **kw)
@@ -459,6 +464,7 @@ advance = "goal_rate"
         p1, p2 = run_curriculum(load_curriculum(spec), 0, tmp_path / mode, log=lambda m: None)["phases"]
         second = PDDPG.from_file(tmp_path / mode / "A" / "phase2.npz")
         adam_steps = int(second.actor_opt.state_dict()["state"][0]["step"])
+        assert p1["updates"] > 0 and p2["updates"] > 0  # else the Adam counts could not tell the modes apart
         if mode == "restart":  # the exploration counter and Adam count phase 2 alone
             assert second.n_steps == p2["steps"] and adam_steps == p2["updates"]
         else:
@@ -570,11 +576,23 @@ def _checkpointing_curriculum(tmp_path, phases):
     return load_curriculum(spec)
 
 
-def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path):
+@pytest.mark.parametrize("phase_start", ["continue", "restart"])
+def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path, phase_start):
+    import dataclasses
+
     from intertask.envs.hfo.curriculum import run_curriculum
 
-    s = _checkpointing_curriculum(tmp_path, [1, 2])
+    s = dataclasses.replace(_checkpointing_curriculum(tmp_path, [1, 2]), phase_start=phase_start)
     whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
+    if phase_start == "restart":  # killed in phase 2 before its first checkpoint: it begins again from phase1.npz, restarted once
+        def kill_before_the_checkpoint(m):
+            if m.startswith("A phase 2:"):
+                raise Killed
+
+        with pytest.raises(Killed):
+            run_curriculum(s, 0, tmp_path / "early", log=kill_before_the_checkpoint)
+        assert not (tmp_path / "early" / "A" / "phase2.partial.npz").exists()
+        assert _without_wall(run_curriculum(s, 0, tmp_path / "early", log=lambda m: None)["phases"]) == _without_wall(whole["phases"])
     seen = []
 
     def kill_in_phase_2(m):

@@ -42,6 +42,7 @@ carry the replay memory from phase to phase and a killed run can resume.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -68,7 +69,7 @@ class PDDPGConfig:
     gamma: float = 0.99  # seed 004 §3.4
     epsilon_start: float = 1.0  # seed 004 §3.4: "at initialization ... all actions at random"
     epsilon_end: float = 0.1  # seed 004 §3.4: "... to 10%"
-    epsilon_actions: int = 10_000  # seed 004 §3.4: "over the first 10,000 actions" (agent actions, never reset)
+    epsilon_actions: int = 10_000  # seed 004 §3.4: "over the first 10,000 actions" (agent actions; reset only by restart_phase)
     batch_size: int = 32  # dqn-hfo kMinibatchSize
     replay_capacity: int = 500_000  # dqn-hfo memory size, FIFO
     learning_starts: int = 1_000  # dqn-hfo HEAD memory_threshold
@@ -137,8 +138,10 @@ def _adam(torch, net, lr: float, cfg: PDDPGConfig):
     """Adam with dqn-hfo's momenta, fused where this torch has a fused CPU step (2.4 and later).
 
     The fused step is the same update as torch's per-tensor loop, to float rounding
-    (``tests/test_hfo.py`` holds them side by side); it cut a full-size update from about
-    19 to 12 ms, a third of which had been the two optimisers' elementwise passes.
+    (``tests/test_hfo.py`` holds them side by side); with the one-pass soft update it took a
+    full-size update from 19.7 to 15.7 ms on the loaded 2-core machine
+    (``benchmarks/pddpg_update.py --reference``).  torch 2.2-2.3 refuse a fused CPU Adam when
+    it is built, which the fallback catches; later ones have the kernel.
     """
     kw = {"lr": lr, "betas": (cfg.adam_beta1, cfg.adam_beta2), "eps": cfg.adam_eps}
     try:
@@ -273,6 +276,7 @@ class PDDPG:
         The first author's re-run loads the actor and critic weights and the replay memory into a fresh
         solver at every phase (research notes ``seed_004_hfo_pddpg.md`` §3.1), so its targets start as
         copies of the online networks, its Adam moments at zero and its exploration at epsilon 1.0.
+        ``n_updates`` and the fractional update credit go on: they count, they do not steer.
         """
         torch, cfg = self.torch, self.config
         self.actor_target.load_state_dict(self.actor.state_dict())
@@ -414,8 +418,9 @@ def rho_carry(source: PDDPG, target: PDDPG, mapping=None, replay: bool = True) -
         raise ValueError(f"cannot carry a P-DDPG learner of {source.n_features} features into a task of {target.n_features}")
     for name, net in target._nets().items():
         net.load_state_dict(source._nets()[name].state_dict())
-    target.actor_opt.load_state_dict(source.actor_opt.state_dict())
-    target.critic_opt.load_state_dict(source.critic_opt.state_dict())
+    # deep copies: load_state_dict would otherwise share the source's Adam moments with the target
+    target.actor_opt.load_state_dict(copy.deepcopy(source.actor_opt.state_dict()))
+    target.critic_opt.load_state_dict(copy.deepcopy(source.critic_opt.state_dict()))
     if replay:
         target.replay.load_arrays(source.replay.arrays())
     target.n_steps, target.n_updates, target.update_credit = source.n_steps, source.n_updates, source.update_credit
