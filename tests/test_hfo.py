@@ -397,6 +397,13 @@ advance = "goal_rate"
     assert p2["replay_size"] == p1["replay_size"] + p2["steps"]  # the replay memory carried into phase 2
     assert p2["cumulative_steps"] == p1["steps"] + p2["steps"]
     assert run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)["phases"] == r["phases"]  # resumes: nothing left
+    for edit, message in ((("[curriculum]", '[curriculum]\nname = "other"'), "was trained with curriculum 'c', this run has 'other'"),
+                          (("phase = 2", 'phase = 2\nreward = "shaped"'), "its phase 2 was trained as .* 'sparse'.*'shaped'"),
+                          (('advance = "goal_rate"', 'advance = "iterations"'), "was trained with advance 'goal_rate'")):
+        spec.write_text(body.replace(*edit))  # another curriculum's folder is refused, its files untouched
+        with pytest.raises(ValueError, match=message):
+            run_curriculum(load_curriculum(spec), 0, tmp_path / "out", log=lambda m: None)
+        assert json.loads((tmp_path / "out" / "A" / "progress.json").read_text())["phases"] == r["phases"]
     spec.write_text(body.replace("eval_every", "eval_evry"))
     with pytest.raises(ValueError, match="unknown key 'eval_evry' in \\[curriculum\\]"):
         load_curriculum(spec)

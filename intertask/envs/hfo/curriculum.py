@@ -332,6 +332,26 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
             lock.close()
 
 
+def _check_resumable(progress: dict, spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path) -> None:
+    """Refuse, in one line, to go on from an agent folder that another curriculum (or agent) trained."""
+    def quick(label):
+        return str(label).startswith("QUICK")
+
+    theirs = (progress.get("name"), quick(progress.get("label", "")), progress.get("advance"), progress.get("seed"))
+    ours = (spec.name, quick(spec.label), a.advance, seed)
+    for what, t, o in zip(("curriculum", "QUICK", "advance", "seed"), theirs, ours):
+        if t != o:
+            raise ValueError(f"{out} was trained with {what} {t!r}, this run has {o!r}: resume it with the file that trained it, or choose another --out")
+    if len(progress["phases"]) > len(spec.phases):
+        raise ValueError(f"{out} holds {len(progress['phases'])} phases, the curriculum has {len(spec.phases)}")
+    for rec, ph in zip(progress["phases"], spec.phases):
+        done = (rec["phase"], rec.get("goalie", "none"), rec.get("capacity"), rec.get("reward", "sparse"), rec.get("observation", "full"))
+        want = (ph.phase, ph.goalie, ph.capacity, ph.reward, ph.observation)
+        if done != want:
+            raise ValueError(f"{out}: its phase {rec['phase']} was trained as (phase, goalie, capacity, reward, observation) {done}, "
+                             f"the curriculum's is {want}")
+
+
 def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None, log) -> dict:
     from intertask.learners.pddpg import PDDPG, PDDPGConfig, saved_extra
 
@@ -339,6 +359,7 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
     learner = None
     if out is not None and (out / "progress.json").is_file():
         progress = json.loads((out / "progress.json").read_text())
+        _check_resumable(progress, spec, a, seed, out)
         if progress["phases"]:
             learner = PDDPG.from_file(out / f"phase{progress['phases'][-1]['phase']}.npz")
             log(f"{a.name}: resuming after phase {progress['phases'][-1]['phase']}")
