@@ -310,6 +310,11 @@ def test_reuse_copies_exactly_the_rows_a_run_of_the_spec_computes(tmp_path):
     with open(tmp_path / "b" / "results.csv", newline="") as f:
         origins = {(r["condition"], r["reused_from"]) for r in csv.DictReader(f)}
     assert origins == {("scratch", "tiny-quick"), ("transfer-5", "tiny-quick"), ("transfer-8", "")}
+    from intertask.provenance import code_version
+
+    assert all(r["code"] == code_version() for r in (*fresh.values(), *reused.values()))  # each row names the code that computed it
+    with open(tmp_path / "b" / "results.csv", newline="") as f:
+        assert {r["commit"] for r in csv.DictReader(f)} == {code_version()["commit"] or ""}
 
     # trials of another protocol, or without this spec's thresholds, are refused by name
     other_window = load_spec(tiny(tmp_path, b_text.replace("window = 20", "window = 10")), quick=True)
@@ -332,3 +337,21 @@ def test_reuse_copies_exactly_the_rows_a_run_of_the_spec_computes(tmp_path):
     again = _rows(tmp_path / "g" / "results.sqlite")
     assert again[("scratch", 0)]["reused_from"] == reused[("scratch", 0)]["reused_from"]
     assert again[("transfer-8", 0)]["reused_from"]["experiment"] == "tiny-b-quick"
+
+
+def test_code_version_names_the_package_and_its_commit_or_none_outside_git(monkeypatch):
+    import re
+
+    import intertask
+    from intertask import provenance
+
+    v = provenance.code_version()
+    assert v["intertask"] == intertask.__version__
+    assert v["commit"] is None or re.fullmatch("[0-9a-f]{40}", v["commit"])
+    assert (v["commit"] is None) == (v["dirty"] is None)
+
+    def no_git(*args):
+        raise OSError("git: not found")
+
+    monkeypatch.setattr(provenance, "_git", no_git)
+    assert provenance.code_version.__wrapped__() == {"intertask": intertask.__version__, "commit": None, "dirty": None}

@@ -396,6 +396,9 @@ advance = "goal_rate"
     assert any(m.startswith("A phase 1: ") and "greedy goal rate" in m for m in lines)  # a line per evaluation
     assert p2["replay_size"] == p1["replay_size"] + p2["steps"]  # the replay memory carried into phase 2
     assert p2["cumulative_steps"] == p1["steps"] + p2["steps"]
+    from intertask.provenance import code_version
+
+    assert p1["code"] == p2["code"] == code_version()  # each phase names the code that finished it
     assert run_curriculum(s, 0, tmp_path / "out", log=lambda m: None)["phases"] == r["phases"]  # resumes: nothing left
     for edit, message in ((("[curriculum]", '[curriculum]\nname = "other"'), "was trained with curriculum 'c', this run has 'other'"),
                           (("phase = 2", 'phase = 2\nreward = "shaped"'), "its phase 2 was trained as .* 'sparse'.*'shaped'"),

@@ -102,12 +102,12 @@ def make_report(out_dir, write: bool = True) -> str:
 def _write_csv(path, rows, spec):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["condition", "trial", "seed", "source_episodes", "source_hours", "threshold_s", "reached", "target_hours", "total_hours", "target_episodes", "final_moving_average_s", "wall_s", "quick", "reused_from"])
+        w.writerow(["condition", "trial", "seed", "source_episodes", "source_hours", "threshold_s", "reached", "target_hours", "total_hours", "target_episodes", "final_moving_average_s", "wall_s", "quick", "reused_from", "commit"])
         for r in rows:
             for thr in spec.thresholds:
                 k = str(float(thr))
                 w.writerow([r["condition"], r["trial"], r["seed"], r["source_episodes"], r["source_hours"], thr, int(r["reached"][k]), r["target_hours"][k], r["total_hours"][k], r["target_episodes"], r["final_moving_average_s"], r["wall_s"], int(spec.quick),
-                            r.get("reused_from", {}).get("experiment", "")])
+                            r.get("reused_from", {}).get("experiment", ""), (r.get("code") or {}).get("commit") or ""])
 
 
 def _plot_times(path, tables, spec):

@@ -35,6 +35,7 @@ from intertask.envs.registry import get_task
 from intertask.experiments import metrics
 from intertask.experiments.spec import Condition, ExperimentSpec
 from intertask.learners.registry import get_learner
+from intertask.provenance import code_version
 from intertask.transfer.mapping import load_mapping
 
 
@@ -116,5 +117,6 @@ def run_trial(spec: ExperimentSpec, condition: Condition, trial: int) -> dict:
         "curve": compact_curve(log, spec.window),
         "transfer": transfer_info,
         "mapping": mapping_used,
+        "code": code_version(),
         "wall_s": round(time.perf_counter() - t0, 3),
     }

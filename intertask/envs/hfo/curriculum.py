@@ -65,6 +65,7 @@ from intertask.envs.hfo import core
 from intertask.envs.hfo.env import HalfFieldOffense, summarize
 from intertask.envs.hfo.phases import PHASES
 from intertask.experiments.store import lock_directory
+from intertask.provenance import code_version
 
 _TOP_KEYS = {"curriculum", "learner", "phase", "agent", "quick"}
 _CURRICULUM_KEYS = {
@@ -417,7 +418,7 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             "phase": ph.phase, "goalie": ph.goalie, "capacity": ph.capacity, "reward": ph.reward, "observation": ph.observation, "steps": tr.steps, "updates": tr.updates, "episodes": tr.n_episodes,
             "threshold": target, "reached": reached, "iterations_to_threshold": first, "final_goal_rate": tr.scores[-1] if tr.scores else None,
             "cumulative_steps": cum_steps + tr.steps, "cumulative_updates": cum_updates + tr.updates, "replay_size": learner.replay.size,
-            "wall_s": round(time.perf_counter() - t0, 1),
+            "wall_s": round(time.perf_counter() - t0, 1), "code": code_version(),
             "evaluations": [{**r, "cumulative_steps": cum_steps + r["steps"], "cumulative_updates": cum_updates + r["updates"]} for r in tr.rows],
         }
         cum_steps += tr.steps
