@@ -25,7 +25,9 @@ ran kept in ``reused_from["as_run"]``.  A trial that did not reach them all
 trained to the same budget in both runs, and its row is kept whole.
 
 As with resuming a run, the code that computed the other run's trials is
-taken to be today's (the store records the spec, not the code); files the
+taken to be today's; each row names the code that computed it (``code``,
+:func:`intertask.provenance.code_version`), kept as it was in a reused row,
+so a table mixed across commits shows it.  Files the
 spec names are checked through the other run's spec hash, which includes
 their digests.
 """
