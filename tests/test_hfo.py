@@ -407,6 +407,12 @@ advance = "goal_rate"
         with pytest.raises(ValueError, match=message):
             run_curriculum(load_curriculum(spec), 0, tmp_path / "out", log=lambda m: None)
         assert json.loads((tmp_path / "out" / "A" / "progress.json").read_text())["phases"] == r["phases"]
+    for edit, message in ((("eval_every = 200", "eval_every = 100"), "was trained with eval_every 200, this run has 100"),
+                          (("hidden = [16]", "hidden = [8]"), "was trained with learner.hidden \\[16\\], this run has \\[8\\]"),
+                          (("phase = 2", "phase = 2\nthreshold = 0.5"), "its phase 2 was trained as .*1.0\\), the curriculum's is .*0.5\\)")):
+        spec.write_text(body.replace(*edit))  # a setting that decides training, changed under the same name, is refused
+        with pytest.raises(ValueError, match=message):
+            run_curriculum(load_curriculum(spec), 0, tmp_path / "out", log=lambda m: None)
     spec.write_text(body.replace("eval_every", "eval_evry"))
     with pytest.raises(ValueError, match="unknown key 'eval_evry' in \\[curriculum\\]"):
         load_curriculum(spec)
@@ -428,6 +434,48 @@ advance = "goal_rate"
     (tmp_path / "a_file").write_text("")
     with pytest.raises(ValueError, match="a_file exists and is not a directory"):
         run_curriculum(s, 0, tmp_path / "a_file", log=lambda m: None)  # before any training
+
+
+def test_reuse_starts_from_the_phases_another_curriculum_finished_and_trains_on_as_from_scratch(tmp_path):
+    """Table 4 and its unshaped twin share Phases 1-5: a run that reuses them trains the rest as one from scratch."""
+    from intertask.envs.hfo.curriculum import load_curriculum, run_curriculum
+
+    def spec(name, phase3_reward, extra=""):
+        p = tmp_path / f"{name}.toml"
+        p.write_text(f'[curriculum]\nname = "{name}"\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 300\n{extra}'
+                     '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
+                     '[[phase]]\nphase = 1\ngoalie = "stationary"\n[[phase]]\nphase = 2\ngoalie = "stationary"\n'
+                     f'[[phase]]\nphase = 6\ngoalie = "agent2d"\ncapacity = 0.5\nreward = "{phase3_reward}"\n'
+                     '[[agent]]\nname = "A"\nadvance = "iterations"\nseed = 3\n[[agent]]\nname = "B"\nadvance = "iterations"\nseed = 4\n')
+        return load_curriculum(p)
+
+    shaped, sparse = spec("shaped", "shaped"), spec("sparse", "sparse")
+    src = run_curriculum(shaped, 0, tmp_path / "shaped", log=lambda m: None)
+    scratch = run_curriculum(sparse, 0, tmp_path / "scratch", log=lambda m: None)
+    lines = []
+    reused = run_curriculum(sparse, 0, tmp_path / "reused", log=lines.append, reuse_dir=tmp_path / "shaped")
+    assert f"A: reused phases 1, 2 from {tmp_path / 'shaped' / 'A'}" in lines
+    assert not any(m.startswith("A phase 1:") or m.startswith("A phase 2:") for m in lines)  # not trained again
+    assert [p["reused_from"] for p in reused["phases"][:2]] == [str(tmp_path / "shaped" / "A")] * 2 and "reused_from" not in reused["phases"][2]
+    assert _without_wall(reused["phases"][:2]) == [{**p, "reused_from": str(tmp_path / "shaped" / "A")} for p in _without_wall(src["phases"][:2])]
+    assert _without_wall(reused["phases"][2]) == _without_wall(scratch["phases"][2])  # phase 6 as from scratch
+    assert _without_wall(scratch["phases"][2]) != _without_wall(src["phases"][2])  # which the shaped reward changed
+    assert run_curriculum(sparse, 0, tmp_path / "reused", log=lambda m: None)["phases"] == reused["phases"]  # resumes as usual
+
+    lines = []  # an agent the other run has not begun trains from the start, and says so
+    assert _without_wall(run_curriculum(sparse, 1, tmp_path / "b", log=lines.append, reuse_dir=tmp_path / "shaped")["phases"][0]) \
+        == _without_wall(run_curriculum(sparse, 1, tmp_path / "b2", log=lambda m: None)["phases"][0])
+    assert any("nothing to reuse in" in m for m in lines)
+    for other, message in ((spec("s2", "sparse", "untouched_time = 50\n"), "was trained with untouched_time 0, this run has 50"),
+                           (spec("s3", "sparse", "base_seed = 1\n"), "was trained with seed 3, this run has 1003")):
+        with pytest.raises(ValueError, match=f"--reuse .*{message}: its phases are not this curriculum's"):
+            run_curriculum(other, 0, tmp_path / "refused", log=lambda m: None, reuse_dir=tmp_path / "shaped")
+        assert not (tmp_path / "refused" / "A" / "progress.json").exists()  # nothing written
+    old = json.loads((tmp_path / "shaped" / "A" / "progress.json").read_text())
+    del old["settings"]
+    (tmp_path / "shaped" / "A" / "progress.json").write_text(json.dumps(old))
+    with pytest.raises(ValueError, match="records no training settings"):
+        run_curriculum(sparse, 0, tmp_path / "refused", log=lambda m: None, reuse_dir=tmp_path / "shaped")
 
 
 def test_phase_start_restart_is_the_2020_rerun_keep_weights_and_replay_begin_targets_adam_epsilon_anew(tmp_path):
@@ -763,3 +811,9 @@ def test_curriculum_backend_errors_are_one_line_before_any_agent_trains(tmp_path
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
     assert main(["hfo", "curriculum", str(spec), "--agent", "A,", "--out", str(tmp_path / "c")]) == 2
     assert capsys.readouterr().err == "intertask: error: --agent 'A,' has an empty name; name agents separated by commas, e.g. Agent3,Agent4\n"
+    assert main(["hfo", "curriculum", str(spec), "--reuse", str(tmp_path / "none"), "--out", str(tmp_path / "d")]) == 2
+    assert capsys.readouterr().err == f"intertask: error: --reuse {tmp_path / 'none'} is not a directory\n"
+    (tmp_path / "d").mkdir()
+    assert main(["hfo", "curriculum", str(spec), "--reuse", str(tmp_path / "d"), "--out", str(tmp_path / "d")]) == 2
+    assert capsys.readouterr().err == f"intertask: error: --reuse {tmp_path / 'd'} is the --out directory itself\n"
+    assert list((tmp_path / "d").iterdir()) == []

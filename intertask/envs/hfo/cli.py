@@ -51,6 +51,9 @@ def add_hfo_parser(subparsers) -> argparse.ArgumentParser:
                     help="agents trained at once, one process and one torch thread each (default 1: one after another; "
                          "0: all cores, or with --backend ray every agent at once)")
     cu.add_argument("--out", required=True, help="directory for learner files and progress (a rerun resumes)")
+    cu.add_argument("--reuse", default=None, metavar="DIR",
+                    help="another curriculum run's --out: an agent not yet begun here starts from the leading phases it finished "
+                         "there, where that run trained them as this file would (same seed, settings and phases)")
     cu.add_argument("--backend", choices=("local", "ray"), default="local",
                     help="local processes (default) or Ray tasks, one CPU each: on a cluster, --out must be a shared directory")
     cu.add_argument("--address", default=None, help="Ray cluster address (with --backend ray; default: start a local Ray)")
@@ -117,8 +120,13 @@ def run_curriculum_cmd(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():  # once, before any agent starts
         raise ValueError(f"--out {args.out} exists and is not a directory")
+    if args.reuse is not None:
+        if not Path(args.reuse).is_dir():
+            raise ValueError(f"--reuse {args.reuse} is not a directory")
+        if Path(args.reuse).resolve() == out.resolve():
+            raise ValueError(f"--reuse {args.reuse} is the --out directory itself")
     # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
-    jobs = [(spec, i, args.out) for i, name in enumerate(names) if wanted is None or name in wanted]
+    jobs = [(spec, i, args.out, args.reuse) for i, name in enumerate(names) if wanted is None or name in wanted]
     if args.backend == "ray":  # --workers 0: every agent at once, the cluster's CPUs decide
         results = ray_imap(_curriculum_job, jobs, args.workers, args.address, log_to_driver=True)
     else:
@@ -130,12 +138,12 @@ def run_curriculum_cmd(args) -> int:
     return 0
 
 
-def _curriculum_job(spec, agent: int, out) -> tuple[str, str | None]:
+def _curriculum_job(spec, agent: int, out, reuse=None) -> tuple[str, str | None]:
     """One agent's whole curriculum (in a worker process with --workers); bad input comes back as its line."""
     from intertask.envs.hfo.curriculum import run_curriculum
 
     try:
-        run_curriculum(spec, agent, out, log=lambda m: print(m, flush=True))
+        run_curriculum(spec, agent, out, log=lambda m: print(m, flush=True), reuse_dir=reuse)
     except (ValueError, FileNotFoundError) as exc:
         return spec.agents[agent].name, str(exc)
     return spec.agents[agent].name, None

@@ -54,6 +54,7 @@ phases with one learner object is a loop here, not a harness change.
 from __future__ import annotations
 
 import json
+import shutil
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -312,8 +313,11 @@ def _write_progress(out: Path, progress: dict) -> None:
     tmp.replace(out / "progress.json")
 
 
-def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print) -> dict:
-    """Train agent ``agent`` of ``spec`` through its phases; returns (and writes) the per-phase record."""
+def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print, reuse_dir=None) -> dict:
+    """Train agent ``agent`` of ``spec`` through its phases; returns (and writes) the per-phase record.
+
+    ``reuse_dir``: another run's ``out_dir``; an agent not yet begun here starts from the phases its folder there
+    finished as this curriculum would train them (see :func:`_reuse_phases`)."""
     a = spec.agents[agent]
     seed = spec.base_seed * 1000 + a.seed
     out = Path(out_dir) / a.name if out_dir is not None else None
@@ -327,40 +331,125 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
     # one run per agent folder: a second run (another shell, or --workers) would overwrite its checkpoints
     lock = lock_directory(out, "curriculum.lock", "the agent folder", "hfo curriculum run") if out is not None else None
     try:
+        if reuse_dir is not None and out is not None and not (out / "progress.json").is_file():
+            _reuse_phases(spec, a, seed, out, Path(reuse_dir) / a.name, log)
         return _train_agent(spec, a, seed, out, log)
     finally:
         if lock is not None:
             lock.close()
 
 
-def _check_resumable(progress: dict, spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path) -> None:
-    """Refuse, in one line, to go on from an agent folder that another curriculum (or agent) trained."""
+def training_settings(spec: CurriculumSpec, a: AgentSpec) -> dict:
+    """What, besides its seed and its phases, decides how agent ``a`` trains (JSON): a run resumed, or phases
+    reused from another run, must agree on every entry.  Saving (``checkpoint_every``) and names change nothing."""
+    length = min(spec.phase_iterations, spec.max_phase_iterations) if a.advance == "iterations" else spec.max_phase_iterations
+    from intertask.learners.pddpg import PDDPGConfig
+
+    return {"iteration_unit": spec.iteration_unit, "eval_every": spec.eval_every, "eval_episodes": spec.eval_episodes,
+            "phase_length": length, "phase_start": spec.phase_start, **spec.task_options(),
+            "learner": PDDPGConfig.from_dict(spec.learner).to_dict()}
+
+
+def _phase_targets(spec: CurriculumSpec) -> list[float]:
+    """Each phase's goal rate to advance (or, for agents that advance by iterations, to count as reached)."""
+    last = len(spec.phases) - 1
+    return [ph.threshold if ph.threshold is not None else (spec.final_threshold if i == last else spec.threshold)
+            for i, ph in enumerate(spec.phases)]
+
+
+def _phase_key(rec: dict) -> tuple:
+    return (rec["phase"], rec.get("goalie", "none"), rec.get("capacity"), rec.get("reward", "sparse"), rec.get("observation", "full"),
+            rec.get("threshold"))
+
+
+def _spec_phase_key(ph: PhaseSpec, target: float) -> tuple:
+    return (ph.phase, ph.goalie, ph.capacity, ph.reward, ph.observation, target)
+
+
+_PHASE_KEY_NAMES = "(phase, goalie, capacity, reward, observation, threshold)"
+
+
+def _first_difference(theirs: dict, ours: dict, prefix: str = "") -> tuple[str, object, object] | None:
+    for k in sorted(set(theirs) | set(ours)):
+        t, o = theirs.get(k), ours.get(k)
+        if isinstance(t, dict) and isinstance(o, dict):
+            d = _first_difference(t, o, f"{prefix}{k}.")
+            if d is not None:
+                return d
+        elif t != o:
+            return f"{prefix}{k}", t, o
+    return None
+
+
+def _same_agent(progress: dict, spec: CurriculumSpec, a: AgentSpec, seed: int, where: str, advice: str, names: bool = True) -> None:
+    """Refuse, in one line, a folder whose agent another curriculum, agent, seed or setting trained."""
     def quick(label):
         return str(label).startswith("QUICK")
 
-    theirs = (progress.get("name"), quick(progress.get("label", "")), progress.get("advance"), progress.get("seed"))
-    ours = (spec.name, quick(spec.label), a.advance, seed)
-    for what, t, o in zip(("curriculum", "QUICK", "advance", "seed"), theirs, ours):
+    checks = (("curriculum", progress.get("name"), spec.name),) if names else ()
+    checks += (("QUICK", quick(progress.get("label", "")), quick(spec.label)), ("advance", progress.get("advance"), a.advance),
+               ("seed", progress.get("seed"), seed))
+    for what, t, o in checks:
         if t != o:
-            raise ValueError(f"{out} was trained with {what} {t!r}, this run has {o!r}: resume it with the file that trained it, or choose another --out")
+            raise ValueError(f"{where} was trained with {what} {t!r}, this run has {o!r}: {advice}")
+    if "settings" in progress:
+        d = _first_difference(json.loads(json.dumps(progress["settings"])), json.loads(json.dumps(training_settings(spec, a))))
+        if d is not None:
+            raise ValueError(f"{where} was trained with {d[0]} {d[1]!r}, this run has {d[2]!r}: {advice}")
+
+
+def _check_resumable(progress: dict, spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path) -> None:
+    """Refuse, in one line, to go on from an agent folder that another curriculum (or agent) trained."""
+    _same_agent(progress, spec, a, seed, str(out), "resume it with the file that trained it, or choose another --out")
     if len(progress["phases"]) > len(spec.phases):
         raise ValueError(f"{out} holds {len(progress['phases'])} phases, the curriculum has {len(spec.phases)}")
-    for rec, ph in zip(progress["phases"], spec.phases):
-        done = (rec["phase"], rec.get("goalie", "none"), rec.get("capacity"), rec.get("reward", "sparse"), rec.get("observation", "full"))
-        want = (ph.phase, ph.goalie, ph.capacity, ph.reward, ph.observation)
+    for rec, ph, target in zip(progress["phases"], spec.phases, _phase_targets(spec)):
+        done, want = _phase_key(rec), _spec_phase_key(ph, target)
         if done != want:
-            raise ValueError(f"{out}: its phase {rec['phase']} was trained as (phase, goalie, capacity, reward, observation) {done}, "
-                             f"the curriculum's is {want}")
+            raise ValueError(f"{out}: its phase {rec['phase']} was trained as {_PHASE_KEY_NAMES} {done}, the curriculum's is {want}")
+
+
+def _reuse_phases(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path, source: Path, log) -> None:
+    """Begin ``out`` with the leading phases that ``source`` (this agent's folder in another run) finished as this
+    curriculum would have trained them: the same seed, advance, settings and phases, so the phases that follow are
+    those a run from scratch would train.  The Table 4 files share Phases 1-5, for instance."""
+    if not (source / "progress.json").is_file():
+        log(f"{a.name}: nothing to reuse in {source} (no progress.json); training from the start")
+        return
+    theirs = json.loads((source / "progress.json").read_text())
+    if "settings" not in theirs:
+        raise ValueError(f"--reuse {source} records no training settings (trained before they were recorded): "
+                         "its phases cannot be checked against this curriculum")
+    _same_agent(theirs, spec, a, seed, f"--reuse {source}", "its phases are not this curriculum's", names=False)
+    k = 0
+    for rec, ph, target in zip(theirs["phases"], spec.phases, _phase_targets(spec)):
+        if _phase_key(rec) != _spec_phase_key(ph, target):
+            break
+        k += 1
+    if k == 0:
+        log(f"{a.name}: {source} finished no phase as this curriculum trains it; training from the start")
+        return
+    last = theirs["phases"][k - 1]["phase"]
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / f"phase{last}.npz.tmp"
+    shutil.copyfile(source / f"phase{last}.npz", tmp)  # the learner as it ended that phase, replay included
+    tmp.replace(out / f"phase{last}.npz")
+    phases = [{**rec, "reused_from": str(source)} for rec in theirs["phases"][:k]]
+    _write_progress(out, {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed,
+                          "settings": training_settings(spec, a), "phases": phases})
+    log(f"{a.name}: reused phases {', '.join(str(r['phase']) for r in phases)} from {source}")
 
 
 def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None, log) -> dict:
     from intertask.learners.pddpg import PDDPG, PDDPGConfig, saved_extra
 
-    progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed, "phases": []}
+    progress = {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed,
+                "settings": training_settings(spec, a), "phases": []}
     learner = None
     if out is not None and (out / "progress.json").is_file():
         progress = json.loads((out / "progress.json").read_text())
         _check_resumable(progress, spec, a, seed, out)
+        progress.setdefault("settings", training_settings(spec, a))  # a folder from before they were recorded
         if progress["phases"]:
             learner = PDDPG.from_file(out / f"phase{progress['phases'][-1]['phase']}.npz")
             log(f"{a.name}: resuming after phase {progress['phases'][-1]['phase']}")
