@@ -257,6 +257,33 @@ def test_save_load_round_trip_with_replay(tmp_path):
         PDDPG.from_file(tmp_path / "striker.npz", n_features=68)
 
 
+def test_a_wrapped_replay_memory_goes_back_into_its_slots_on_load(tmp_path):
+    """Once the FIFO memory has wrapped, a sampled index names a slot, not an age: a loaded or carried memory
+    keeps the slot layout, so that it samples the transitions the saved one would have sampled."""
+    import dataclasses
+
+    from intertask.learners.pddpg import rho_carry
+
+    rng = np.random.default_rng(0)
+    L = PDDPG(59, seed=4, config=dataclasses.replace(SMALL, replay_capacity=50, learning_starts=10))
+    for n in (30, 35):  # 65 transitions into 50 slots: wrapped, head at 15
+        L.end_episode(rng.random((n, 59)).astype(np.float32), rng.random((n, 10)).astype(np.float32), rng.random(n).astype(np.float32),
+                      rng.random((n, 59)).astype(np.float32), np.zeros(n, bool))
+    assert (L.replay.size, L.replay.head) == (50, 15)
+    M = PDDPG.from_file(L.save(tmp_path / "striker.npz"))
+    C = PDDPG(59, seed=9, config=L.config)
+    rho_carry(L, C)
+    for other in (M, C):
+        assert other.replay.head == 15
+        for k in ("s", "a", "r", "G", "s2", "done"):
+            assert np.array_equal(getattr(other.replay, k), getattr(L.replay, k))
+    assert [float(x) for x in L.replay.sample(np.random.default_rng(5), 8)[2]] == [float(x) for x in M.replay.sample(np.random.default_rng(5), 8)[2]]
+    assert L.update() == M.update()
+    small = PDDPG(59, seed=4, config=dataclasses.replace(SMALL, replay_capacity=40))
+    small.replay.load_arrays(L.replay.arrays(), head=L.replay.head)  # another capacity: the newest 40, oldest first
+    assert small.replay.size == 40 and small.replay.head == 0 and np.array_equal(small.replay.r, L.replay.arrays()["r"][10:])
+
+
 def test_same_seed_same_result_and_carry():
     import copy
 
@@ -622,25 +649,26 @@ class Killed(Exception):
     """A kill of a curriculum run at a chosen point."""
 
 
-def _checkpointing_curriculum(tmp_path, phases):
+def _checkpointing_curriculum(tmp_path, phases, replay_capacity=5000):
     """A tiny curriculum of ``phases`` (none advances: threshold 1.0) that checkpoints every 300 iterations."""
     from intertask.envs.hfo.curriculum import load_curriculum
 
     spec = tmp_path / "c.toml"
     spec.write_text('[curriculum]\neval_every = 150\neval_episodes = 2\nmax_phase_iterations = 900\ncheckpoint_every = 300\n'
-                    '[learner]\nhidden = [16]\nreplay_capacity = 5000\nlearning_starts = 20\n'
+                    f'[learner]\nhidden = [16]\nreplay_capacity = {replay_capacity}\nlearning_starts = 20\n'
                     + "".join(f"[[phase]]\nphase = {k}\nthreshold = 1.0\n" for k in phases)
                     + '[[agent]]\nname = "A"\nadvance = "goal_rate"\n')
     return load_curriculum(spec)
 
 
-@pytest.mark.parametrize("phase_start", ["continue", "restart"])
-def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path, phase_start):
+@pytest.mark.parametrize("phase_start,replay_capacity", [("continue", 5000), ("restart", 5000), ("continue", 400)])
+def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_path, phase_start, replay_capacity):
     import dataclasses
 
     from intertask.envs.hfo.curriculum import run_curriculum
 
-    s = dataclasses.replace(_checkpointing_curriculum(tmp_path, [1, 2]), phase_start=phase_start)
+    # capacity 400: the memory has wrapped by phase 2's checkpoint, and goes back into its slots
+    s = dataclasses.replace(_checkpointing_curriculum(tmp_path, [1, 2], replay_capacity), phase_start=phase_start)
     whole = run_curriculum(s, 0, tmp_path / "whole", log=lambda m: None)
     if phase_start == "restart":  # killed in phase 2 before its first checkpoint: it begins again from phase1.npz, restarted once
         def kill_before_the_checkpoint(m):
@@ -670,7 +698,10 @@ def test_a_phase_killed_mid_way_resumes_from_its_checkpoint_as_if_unbroken(tmp_p
     lines = []
     resumed = run_curriculum(s, 0, tmp_path / "cut", log=lines.append)
     assert any(m.startswith("A: resuming phase 2 at ") for m in lines)
-    assert _without_wall(resumed["phases"]) == _without_wall(whole["phases"])  # the replay never wrapped: identical
+    assert _without_wall(resumed["phases"]) == _without_wall(whole["phases"])  # identical, wrapped memory or not
+    a, b = PDDPG.from_file(tmp_path / "whole/A/phase2.npz"), PDDPG.from_file(tmp_path / "cut/A/phase2.npz")
+    assert all(np.array_equal(x, y) for x, y in zip(a.actor_outputs(np.eye(59, dtype=np.float32)), b.actor_outputs(np.eye(59, dtype=np.float32))))
+    assert np.array_equal(a.replay.arrays()["s"], b.replay.arrays()["s"])  # the same minibatches drew the same weights
     assert not (tmp_path / "cut" / "A" / "phase2.partial.npz").exists()
     assert "current" not in json.loads((tmp_path / "cut" / "A" / "progress.json").read_text())
 

@@ -197,12 +197,20 @@ class ReplayMemory:
         order = np.arange(self.size) if self.size < self.capacity else (np.arange(self.capacity) + self.head) % self.capacity
         return {"s": self.s[order], "a": self.a[order], "r": self.r[order], "G": self.G[order], "s2": self.s2[order], "done": self.done[order]}
 
-    def load_arrays(self, d: dict) -> None:
+    def load_arrays(self, d: dict, head: int | None = None) -> None:
+        """Refill from :meth:`arrays` (oldest first; the newest ``capacity`` when there are more).
+
+        ``head``: the saving memory's next slot.  A full memory of this capacity goes back into the slots it
+        came from, so that a sampled index names the transition it named before the save (a resumed run then
+        samples as the unbroken one); otherwise the transitions fill the first slots, oldest first."""
         n = min(len(d["r"]), self.capacity)
+        slots = np.arange(n)
+        if head is not None and n == len(d["r"]) == self.capacity:
+            slots = (slots + int(head)) % self.capacity
         for k in ("s", "a", "r", "G", "s2", "done"):
-            getattr(self, k)[:n] = d[k][len(d[k]) - n:]
+            getattr(self, k)[slots] = d[k][len(d[k]) - n:]
         self.size = n
-        self.head = n % self.capacity
+        self.head = int(head) % self.capacity if head is not None and n == self.capacity == len(d["r"]) else n % self.capacity
 
 
 class PDDPG:
@@ -354,7 +362,7 @@ class PDDPG:
         meta = {
             "format": FORMAT, "family": self.family, "n_features": self.n_features, "seed": self.seed, "config": self.config.to_dict(),
             "task_options": self.task_options, "n_steps": self.n_steps, "n_updates": self.n_updates, "update_credit": self.update_credit,
-            "rng": self.rng.bit_generator.state, "torch_rng": None, "has_replay": bool(replay), "extra": extra,
+            "rng": self.rng.bit_generator.state, "torch_rng": None, "has_replay": bool(replay), "replay_head": int(self.replay.head), "extra": extra,
         }
         arrays["torch_rng"] = self.torch.get_rng_state().numpy()
         arrays["meta"] = np.array(json.dumps(meta))
@@ -389,7 +397,7 @@ class PDDPG:
             sd["state"] = state
             opt.load_state_dict(sd)
         if meta.get("has_replay"):
-            self.replay.load_arrays({k: arrays[f"replay/{k}"] for k in ("s", "a", "r", "G", "s2", "done")})
+            self.replay.load_arrays({k: arrays[f"replay/{k}"] for k in ("s", "a", "r", "G", "s2", "done")}, head=meta.get("replay_head"))
         self.n_steps, self.n_updates, self.update_credit = meta["n_steps"], meta["n_updates"], meta["update_credit"]
         self.rng.bit_generator.state = meta["rng"]
         torch.set_rng_state(torch.as_tensor(arrays["torch_rng"]))
@@ -422,6 +430,6 @@ def rho_carry(source: PDDPG, target: PDDPG, mapping=None, replay: bool = True) -
     target.actor_opt.load_state_dict(copy.deepcopy(source.actor_opt.state_dict()))
     target.critic_opt.load_state_dict(copy.deepcopy(source.critic_opt.state_dict()))
     if replay:
-        target.replay.load_arrays(source.replay.arrays())
+        target.replay.load_arrays(source.replay.arrays(), head=source.replay.head)
     target.n_steps, target.n_updates, target.update_credit = source.n_steps, source.n_updates, source.update_credit
     return {"carried": ["weights", "targets", "adam"] + (["replay"] if replay else []), "replay_size": int(target.replay.size)}

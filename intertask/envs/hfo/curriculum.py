@@ -43,8 +43,9 @@ iterations (100,000; at the first evaluation after, as ``phase<k>.partial.npz``,
 which also holds the trainer's counters, evaluations and world generators;
 a copy of those goes under ``"current"`` in ``progress.json`` for reports),
 so a killed run resumes from its last checkpoint.  The resumed phase draws the same numbers as an unbroken one
-would, except where the replay memory had wrapped: it is reloaded oldest
-first, so its sampled indices name other transitions.
+would, a wrapped replay memory included (it goes back into its slots; files
+saved before the slot layout was recorded reload oldest first, so their
+sampled indices name other transitions).
 
 This runs the phases itself rather than through the experiment harness's
 trial, which knows one source and one target: a curriculum of two to ten
