@@ -454,6 +454,9 @@ advance = "goal_rate"
         spec.write_text(quick.replace(*edit))  # a phase the quick run leaves out is checked all the same
         with pytest.raises(ValueError, match=message):
             load_curriculum(spec, quick=True)
+    spec.write_text(body.replace("[[agent]]", "[[phase]]\nphase = 1\n[[agent]]"))
+    with pytest.raises(ValueError, match="phase 1 has two \\[\\[phase\\]\\] entries"):
+        load_curriculum(spec)  # both would save phase1.npz
     spec.write_text(body + '[[agent]]\nname = "A"\nadvance = "iterations"\n')
     with pytest.raises(ValueError, match="two \\[\\[agent\\]\\] entries are named 'A'"):
         load_curriculum(spec)  # they would train into one folder
@@ -487,7 +490,11 @@ def test_reuse_starts_from_the_phases_another_curriculum_finished_and_trains_on_
     assert _without_wall(reused["phases"][:2]) == [{**p, "reused_from": str(tmp_path / "shaped" / "A")} for p in _without_wall(src["phases"][:2])]
     assert _without_wall(reused["phases"][2]) == _without_wall(scratch["phases"][2])  # phase 6 as from scratch
     assert _without_wall(scratch["phases"][2]) != _without_wall(src["phases"][2])  # which the shaped reward changed
-    assert run_curriculum(sparse, 0, tmp_path / "reused", log=lambda m: None)["phases"] == reused["phases"]  # resumes as usual
+    lines = []
+    assert run_curriculum(sparse, 0, tmp_path / "reused", log=lines.append, reuse_dir=tmp_path / "shaped")["phases"] == reused["phases"]
+    assert any("has begun, so it resumes" in m for m in lines)  # resumes as usual, and says why nothing was reused
+    again = run_curriculum(shaped, 0, tmp_path / "again", log=lambda m: None, reuse_dir=tmp_path / "reused")
+    assert [p.get("reused_from") for p in again["phases"]] == [str(tmp_path / "shaped" / "A")] * 2 + [None]  # the run that trained them
 
     lines = []  # an agent the other run has not begun trains from the start, and says so
     assert _without_wall(run_curriculum(sparse, 1, tmp_path / "b", log=lines.append, reuse_dir=tmp_path / "shaped")["phases"][0]) \
@@ -498,11 +505,19 @@ def test_reuse_starts_from_the_phases_another_curriculum_finished_and_trains_on_
         with pytest.raises(ValueError, match=f"--reuse .*{message}: its phases are not this curriculum's"):
             run_curriculum(other, 0, tmp_path / "refused", log=lambda m: None, reuse_dir=tmp_path / "shaped")
         assert not (tmp_path / "refused" / "A" / "progress.json").exists()  # nothing written
+    (tmp_path / "again" / "A" / "phase2.npz").unlink()
+    with pytest.raises(ValueError, match="phase 2 is recorded as finished but phase2.npz, its learner, is missing"):
+        run_curriculum(sparse, 0, tmp_path / "refused", log=lambda m: None, reuse_dir=tmp_path / "again")
     old = json.loads((tmp_path / "shaped" / "A" / "progress.json").read_text())
-    del old["settings"]
+    del old["settings"]  # a folder from before runs recorded their settings: resumed, it records them from then on
     (tmp_path / "shaped" / "A" / "progress.json").write_text(json.dumps(old))
-    with pytest.raises(ValueError, match="records no training settings"):
+    run_curriculum(shaped, 0, tmp_path / "shaped", log=lambda m: None)
+    stamped = json.loads((tmp_path / "shaped" / "A" / "progress.json").read_text())
+    assert stamped["settings"] == json.loads((tmp_path / "reused" / "A" / "progress.json").read_text())["settings"]
+    assert stamped["settings_unchecked_phases"] == 3
+    with pytest.raises(ValueError, match="its first phases were trained before runs recorded their settings"):
         run_curriculum(sparse, 0, tmp_path / "refused", log=lambda m: None, reuse_dir=tmp_path / "shaped")
+    assert not (tmp_path / "refused" / "A" / "progress.json").exists()
 
 
 def test_phase_start_restart_is_the_2020_rerun_keep_weights_and_replay_begin_targets_adam_epsilon_anew(tmp_path):

@@ -126,7 +126,8 @@ def run_curriculum_cmd(args) -> int:
         if Path(args.reuse).resolve() == out.resolve():
             raise ValueError(f"--reuse {args.reuse} is the --out directory itself")
     # the spec as loaded now goes to every agent: editing the file during a long run changes nothing
-    jobs = [(spec, i, args.out, args.reuse) for i, name in enumerate(names) if wanted is None or name in wanted]
+    reuse = None if args.reuse is None else str(Path(args.reuse).resolve())  # a worker may start elsewhere
+    jobs = [(spec, i, args.out, reuse) for i, name in enumerate(names) if wanted is None or name in wanted]
     if args.backend == "ray":  # --workers 0: every agent at once, the cluster's CPUs decide
         results = ray_imap(_curriculum_job, jobs, args.workers, args.address, log_to_driver=True)
     else:

@@ -168,6 +168,8 @@ def load_curriculum(path, quick: bool = False) -> CurriculumSpec:
         thr = p.get("threshold")
         if thr is not None and (isinstance(thr, bool) or not isinstance(thr, (int, float)) or not 0.0 < thr <= 1.0):
             raise ValueError(f"{path}: phase {p['phase']}: threshold must be a goal rate in (0, 1], got {thr!r}")
+        if any(q.phase == p["phase"] for q in ps):  # its learner is saved as phase<k>.npz: a second would overwrite the first
+            raise ValueError(f"{path}: phase {p['phase']} has two [[phase]] entries")
         ps.append(PhaseSpec(**p))
     ag = []
     for i, a in enumerate(raw.get("agent", [])):
@@ -332,8 +334,11 @@ def run_curriculum(spec: CurriculumSpec, agent: int = 0, out_dir=None, log=print
     # one run per agent folder: a second run (another shell, or --workers) would overwrite its checkpoints
     lock = lock_directory(out, "curriculum.lock", "the agent folder", "hfo curriculum run") if out is not None else None
     try:
-        if reuse_dir is not None and out is not None and not (out / "progress.json").is_file():
-            _reuse_phases(spec, a, seed, out, Path(reuse_dir) / a.name, log)
+        if reuse_dir is not None and out is not None:
+            if (out / "progress.json").is_file():
+                log(f"{a.name}: {out} has begun, so it resumes (--reuse applies to agent folders not yet begun)")
+            else:
+                _reuse_phases(spec, a, seed, out, Path(reuse_dir) / a.name, log)
         return _train_agent(spec, a, seed, out, log)
     finally:
         if lock is not None:
@@ -414,13 +419,15 @@ def _reuse_phases(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path, sour
     """Begin ``out`` with the leading phases that ``source`` (this agent's folder in another run) finished as this
     curriculum would have trained them: the same seed, advance, settings and phases, so the phases that follow are
     those a run from scratch would train.  The Table 4 files share Phases 1-5, for instance."""
+    if not source.parent.is_dir():  # on a Ray worker: RUN is not on the shared directory
+        raise ValueError(f"--reuse {source.parent} is not a directory here")
     if not (source / "progress.json").is_file():
         log(f"{a.name}: nothing to reuse in {source} (no progress.json); training from the start")
         return
     theirs = json.loads((source / "progress.json").read_text())
-    if "settings" not in theirs:
-        raise ValueError(f"--reuse {source} records no training settings (trained before they were recorded): "
-                         "its phases cannot be checked against this curriculum")
+    if "settings" not in theirs or theirs.get("settings_unchecked_phases", 0):
+        raise ValueError(f"--reuse {source}: its first phases were trained before runs recorded their settings, "
+                         "so they cannot be checked against this curriculum")
     _same_agent(theirs, spec, a, seed, f"--reuse {source}", "its phases are not this curriculum's", names=False)
     k = 0
     for rec, ph, target in zip(theirs["phases"], spec.phases, _phase_targets(spec)):
@@ -431,11 +438,13 @@ def _reuse_phases(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path, sour
         log(f"{a.name}: {source} finished no phase as this curriculum trains it; training from the start")
         return
     last = theirs["phases"][k - 1]["phase"]
+    if not (source / f"phase{last}.npz").is_file():
+        raise ValueError(f"--reuse {source}: phase {last} is recorded as finished but phase{last}.npz, its learner, is missing")
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / f"phase{last}.npz.tmp"
     shutil.copyfile(source / f"phase{last}.npz", tmp)  # the learner as it ended that phase, replay included
     tmp.replace(out / f"phase{last}.npz")
-    phases = [{**rec, "reused_from": str(source)} for rec in theirs["phases"][:k]]
+    phases = [{**rec, "reused_from": rec.get("reused_from", str(source))} for rec in theirs["phases"][:k]]  # the run that trained it
     _write_progress(out, {"name": spec.name, "label": spec.label, "agent": a.name, "advance": a.advance, "seed": seed,
                           "settings": training_settings(spec, a), "phases": phases})
     log(f"{a.name}: reused phases {', '.join(str(r['phase']) for r in phases)} from {source}")
@@ -450,7 +459,10 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
     if out is not None and (out / "progress.json").is_file():
         progress = json.loads((out / "progress.json").read_text())
         _check_resumable(progress, spec, a, seed, out)
-        progress.setdefault("settings", training_settings(spec, a))  # a folder from before they were recorded
+        if "settings" not in progress:  # a folder from before they were recorded: checked from now on, not before
+            progress["settings"] = training_settings(spec, a)
+            progress["settings_unchecked_phases"] = len(progress["phases"]) + ("current" in progress or any(out.glob("phase*.partial.npz")))
+            _write_progress(out, progress)
         if progress["phases"]:
             learner = PDDPG.from_file(out / f"phase{progress['phases'][-1]['phase']}.npz")
             log(f"{a.name}: resuming after phase {progress['phases'][-1]['phase']}")
