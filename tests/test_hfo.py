@@ -491,6 +491,11 @@ def test_reuse_starts_from_the_phases_another_curriculum_finished_and_trains_on_
     assert _without_wall(reused["phases"][2]) == _without_wall(scratch["phases"][2])  # phase 6 as from scratch
     assert _without_wall(scratch["phases"][2]) != _without_wall(src["phases"][2])  # which the shaped reward changed
     lines = []
+    from intertask.envs.hfo.report import load_run, report_text
+
+    text = report_text(load_run(tmp_path / "reused"))  # the report says which phases another run trained
+    assert "phase 1 (full, goalie stationary, sparse reward, to 0.96): not reached" in text and f"(reused from {tmp_path / 'shaped' / 'A'})" in text
+    assert "phase 6 (full, goalie agent2d at 0.5, sparse reward, to 1.00)" in text and text.count("reused from") == 2
     assert run_curriculum(sparse, 0, tmp_path / "reused", log=lines.append, reuse_dir=tmp_path / "shaped")["phases"] == reused["phases"]
     assert any("has begun, so it resumes" in m for m in lines)  # resumes as usual, and says why nothing was reused
     again = run_curriculum(shaped, 0, tmp_path / "again", log=lambda m: None, reuse_dir=tmp_path / "reused")
@@ -654,7 +659,7 @@ def test_report_lists_each_phase_beside_the_paper_and_draws_figure_2(tmp_path, c
         assert (r["cumulative_steps"] is None) == (not r["reached"])
     assert main(["hfo", "report", str(tmp_path / "run"), "--png", str(tmp_path / "f.png")]) == 0
     out = capsys.readouterr().out
-    assert "phase 6 (partial, goalie none, to 1.00)" in out and "the paper's Table 3: full observation 710, partial 980" in out
+    assert "phase 6 (partial, goalie none, sparse reward, to 1.00)" in out and "the paper's Table 3: full observation 710, partial 980" in out
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["hfo", "report", str(tmp_path)]) != 0  # no agent folder there: one line
     assert "holds no agent's progress.json" in capsys.readouterr().err

@@ -49,7 +49,8 @@ def phase_rows(progress: dict) -> list[dict]:
             "reached": hit is not None, "best_goal_rate": max((e["goal_rate"] for e in ph["evaluations"]), default=None),
             "cumulative_steps": None if hit is None else steps0 + hit["steps"],
             "cumulative_updates": None if hit is None else updates0 + hit["updates"],
-            "phase_steps": ph["steps"], "wall_s": ph["wall_s"],
+            "phase_steps": ph["steps"], "wall_s": ph["wall_s"], "capacity": ph.get("capacity"), "reward": ph.get("reward", "sparse"),
+            "reused_from": ph.get("reused_from"),
         })
         steps0 += ph["steps"]
         updates0 += ph["updates"]
@@ -87,8 +88,10 @@ def report_text(runs: dict[str, dict]) -> str:
         lines.append(f"\n{name} ({prog['advance']}, seed {prog['seed']}): iterations x 10^3 at each phase's threshold (agent actions / updates)")
         for r in rows:
             got = f"{_k(r['cumulative_steps'])} / {_k(r['cumulative_updates'])}" if r["reached"] else f"not reached (best {r['best_goal_rate']})"
-            lines.append(f"  phase {r['phase']} ({r['observation']}, goalie {r['goalie']}, to {r['threshold']:.2f}): {got};"
-                         f" {r['phase_steps']:,} steps in {r['wall_s']:.0f} s")
+            goalie = r["goalie"] + ("" if r["capacity"] is None else f" at {r['capacity']:g}")
+            reused = "" if r["reused_from"] is None else f" (reused from {r['reused_from']})"
+            lines.append(f"  phase {r['phase']} ({r['observation']}, goalie {goalie}, {r['reward']} reward, to {r['threshold']:.2f}): {got};"
+                         f" {r['phase_steps']:,} steps in {r['wall_s']:.0f} s{reused}")
         cur = phase_in_progress(prog)
         if cur is not None:
             lines.append(f"  phase {cur['phase']} in progress (its last checkpoint): {cur['phase_steps']:,} steps, {cur['phase_updates']:,} updates"
