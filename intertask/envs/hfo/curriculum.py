@@ -493,8 +493,7 @@ def _train_agent(spec: CurriculumSpec, a: AgentSpec, seed: int, out: Path | None
             wall0 = resume["wall_s"]
             log(f"{a.name}: resuming phase {ph.phase} at {tr.steps:,} steps")
         current = None
-        last = i == len(spec.phases) - 1
-        target = ph.threshold if ph.threshold is not None else (spec.final_threshold if last else spec.threshold)
+        target = _phase_targets(spec)[i]
         t0 = time.perf_counter() - wall0
         next_checkpoint = [tr.time + spec.checkpoint_every]
 
